@@ -1,0 +1,29 @@
+"""ament_python package boomstab_estimator: Chamber pressure, position and oscillation estimation from work-port pressures (Jose et al. 2025, Section 4)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'boomstab_estimator'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='boomstab developers',
+    maintainer_email='boomstab@example.com',
+    description='Chamber pressure, position and oscillation estimation from work-port pressures (Jose et al. 2025, Section 4)',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'estimator_node = boomstab_estimator.estimator_node:main',
+        ],
+    },
+)

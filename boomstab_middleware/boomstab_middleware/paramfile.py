@@ -1,0 +1,239 @@
+"""ROS 2 style parameter files, read the same way in both middleware backends.
+
+A parameter file looks like the ones ``ros2 run ... --ros-args --params-file F`` takes::
+
+    plant_node:
+      ros__parameters:
+        pump_flow: 4.5e-4   # m^3/s (27 l/min, seed Table 2)
+
+The node key may also be ``/**`` (every node), a fully qualified name (``/boom/plant_node``)
+or a namespace nesting (``boom: plant_node: ros__parameters: ...``), as rcl accepts.
+
+This module is pure Python (PyYAML only) so that every package's ``core/`` can load its
+frozen parameter dataclass from the file the node uses.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from pathlib import Path
+from typing import Any, TypeVar, Union, get_args, get_origin
+
+import yaml
+
+__all__ = [
+    'ConfigError',
+    'dataclass_from_parameters',
+    'load_dataclass',
+    'load_ros_parameters',
+    'read_yaml',
+]
+
+T = TypeVar('T')
+
+
+class ConfigError(ValueError):
+    """A parameter or scenario file that cannot be used.
+
+    ``str()`` is one line naming the file, the key and what is wrong, suitable for a command
+    line tool to print before it exits with status 2.
+    """
+
+    def __init__(self, path: str | Path | None, key: str | None, message: str) -> None:
+        self.path = str(path) if path is not None else None
+        self.key = key
+        self.message = message
+        where = self.path if self.path is not None else '<parameters>'
+        what = f"key '{key}': " if key else ''
+        super().__init__(f'{where}: {what}{message}')
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Read a YAML file, turning I/O and syntax errors into :class:`ConfigError`."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except OSError as exc:
+        raise ConfigError(path, None, f'cannot read file ({exc.strerror or exc})') from exc
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
+        problem = getattr(exc, 'problem', None) or 'syntax error'
+        raise ConfigError(path, None, f'malformed YAML{where}: {problem}') from exc
+
+
+def _node_candidates(node_name: str, namespace: str) -> list[list[str]]:
+    """Key paths under which rcl would find this node's parameters, most generic first."""
+    namespace = namespace.strip('/')
+    ns_parts = [part for part in namespace.split('/') if part]
+    fq = '/' + '/'.join([*ns_parts, node_name])
+    candidates: list[list[str]] = [['/**'], [node_name], [fq], [fq.lstrip('/')]]
+    if ns_parts:
+        candidates.append([*ns_parts, node_name])
+        candidates.append(['/' + ns_parts[0], *ns_parts[1:], node_name])
+    return candidates
+
+
+def load_ros_parameters(
+    path: str | Path,
+    node_name: str,
+    *,
+    namespace: str = '',
+) -> dict[str, Any]:
+    """Return the ``ros__parameters`` mapping for one node from a ROS 2 parameter file.
+
+    Entries for ``/**`` are applied first, then the node's own, so node entries win.
+    Nested mappings below ``ros__parameters`` are flattened to dotted names as rcl does.
+
+    Args:
+        path: The YAML file.
+        node_name: The node's name, e.g. ``plant_node``.
+        namespace: The node's namespace, e.g. ``/boom``.
+
+    Raises:
+        ConfigError: The file is unreadable, malformed, or has no section for the node.
+    """
+    document = read_yaml(path)
+    if not isinstance(document, dict):
+        raise ConfigError(path, None, 'top level must be a mapping of node names')
+    merged: dict[str, Any] = {}
+    found = False
+    for key_path in _node_candidates(node_name, namespace):
+        section: Any = document
+        for key in key_path:
+            section = section.get(key) if isinstance(section, dict) else None
+        if section is None:
+            continue
+        if not isinstance(section, dict) or 'ros__parameters' not in section:
+            raise ConfigError(path, '/'.join(key_path), "expected a 'ros__parameters' mapping")
+        params = section['ros__parameters']
+        if params is None:
+            params = {}
+        if not isinstance(params, dict):
+            raise ConfigError(path, '/'.join(key_path), "'ros__parameters' must be a mapping")
+        merged.update(_flatten(params))
+        found = True
+    if not found:
+        raise ConfigError(path, None, f"no 'ros__parameters' section for node '{node_name}'")
+    return merged
+
+
+def _flatten(mapping: dict[str, Any], prefix: str = '') -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in mapping.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            flat.update(_flatten(value, prefix=f'{name}.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def _coerce(value: Any, annotation: Any, *, path: str | Path | None, key: str) -> Any:
+    """Check one value against a dataclass field annotation (float, int, bool, str, tuples)."""
+    origin = get_origin(annotation)
+    if origin in (Union, types.UnionType):
+        options = get_args(annotation)
+        if value is None and type(None) in options:
+            return None
+        errors = []
+        for option in options:
+            if option is type(None):
+                continue
+            try:
+                return _coerce(value, option, path=path, key=key)
+            except ConfigError as exc:
+                errors.append(exc.message)
+        raise ConfigError(path, key, '; '.join(errors))
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(path, key, f'expected a list, got {type(value).__name__}')
+        args = get_args(annotation)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(item, args[0], path=path, key=key) for item in value)
+        if len(args) != len(value):
+            raise ConfigError(path, key, f'expected {len(args)} items, got {len(value)}')
+        return tuple(_coerce(item, arg, path=path, key=key) for item, arg in zip(args, value))
+    if annotation is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(path, key, f'expected true or false, got {value!r}')
+        return value
+    if annotation is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(path, key, f'expected a number, got {value!r}')
+        if not math.isfinite(float(value)):
+            raise ConfigError(path, key, f'expected a finite number, got {value!r}')
+        return float(value)
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(path, key, f'expected an integer, got {value!r}')
+        return value
+    if annotation is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, key, f'expected a string, got {value!r}')
+        return value
+    return value
+
+
+def dataclass_from_parameters(
+    cls: type[T],
+    parameters: dict[str, Any],
+    *,
+    path: str | Path | None = None,
+    base: T | None = None,
+) -> T:
+    """Build a frozen parameter dataclass from a flat parameter mapping.
+
+    Unknown keys and wrongly typed values are errors; missing keys keep the dataclass
+    default (or the value in ``base``). The dataclass's own ``__post_init__`` validation
+    (which raises ``ValueError``) is reported as a :class:`ConfigError` naming the file and,
+    where the message starts with a field name, that key.
+
+    Args:
+        cls: A dataclass type.
+        parameters: Flat ``name -> value`` mapping, e.g. from :func:`load_ros_parameters`.
+        path: The file the mapping came from, for error messages.
+        base: An instance whose values stand in for the defaults.
+
+    Raises:
+        ConfigError: Unknown key, wrong type, or a value the dataclass rejects.
+    """
+    if not dataclasses.is_dataclass(cls):
+        raise TypeError(f'{cls!r} is not a dataclass')
+    hints = typing.get_type_hints(cls)
+    fields = {field.name: field for field in dataclasses.fields(cls) if field.init}
+    values: dict[str, Any] = {}
+    for key, value in parameters.items():
+        if key not in fields:
+            known = ', '.join(sorted(fields))
+            raise ConfigError(path, key, f'unknown parameter (known: {known})')
+        values[key] = _coerce(value, hints[key], path=path, key=key)
+    try:
+        if base is not None:
+            return dataclasses.replace(base, **values)  # type: ignore[type-var]
+        return cls(**values)
+    except ValueError as exc:
+        message = str(exc)
+        key = message.split(':', 1)[0].strip() if ':' in message else None
+        if key is not None and key not in fields:
+            key = None
+        raise ConfigError(path, key, message.split(':', 1)[1].strip() if key else message) from exc
+    except TypeError as exc:  # a required field without a default is missing
+        raise ConfigError(path, None, str(exc)) from exc
+
+
+def load_dataclass(
+    cls: type[T],
+    path: str | Path,
+    node_name: str,
+    *,
+    namespace: str = '',
+) -> T:
+    """Load a node's parameter dataclass from a ROS 2 parameter file."""
+    return dataclass_from_parameters(
+        cls, load_ros_parameters(path, node_name, namespace=namespace), path=path)

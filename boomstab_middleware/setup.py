@@ -1,0 +1,29 @@
+"""ament_python package boomstab_middleware: Middleware seam for boomstab nodes: rclpy where it imports, a ROS-free Cyclone DDS backend that speaks the ROS 2 Jazzy wire format, and ROS-style parameter files."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'boomstab_middleware'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='boomstab developers',
+    maintainer_email='boomstab@example.com',
+    description='Middleware seam for boomstab nodes: rclpy where it imports, a ROS-free Cyclone DDS backend that speaks the ROS 2 Jazzy wire format, and ROS-style parameter files',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+
+        ],
+    },
+)

@@ -1,0 +1,29 @@
+"""ament_python package boomstab_sim: Hydraulic excavator boom plant: pump, relief, pressure-compensated valve, dual counterbalance valves, cylinder and boom."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'boomstab_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='boomstab developers',
+    maintainer_email='boomstab@example.com',
+    description='Hydraulic excavator boom plant: pump, relief, pressure-compensated valve, dual counterbalance valves, cylinder and boom',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'plant_node = boomstab_sim.plant_node:main',
+        ],
+    },
+)
