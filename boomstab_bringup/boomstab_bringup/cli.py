@@ -16,9 +16,8 @@ import sys
 from collections.abc import Sequence
 from types import ModuleType
 
-from boomstab_middleware.paramfile import ConfigError
-
 from boomstab_bringup import commands
+from boomstab_middleware.paramfile import ConfigError
 
 
 def _command_modules() -> list[ModuleType]:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import types
 import typing
 from pathlib import Path
@@ -33,6 +34,25 @@ __all__ = [
 ]
 
 T = TypeVar('T')
+
+
+class _RosYamlLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2 floats, as rcl's parser reads them.
+
+    PyYAML follows YAML 1.1, where ``2.0e7`` (no sign after the ``e``) is a string; rcl and
+    every hand-written parameter file mean a number.
+    """
+
+
+_RosYamlLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'''^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.(?:inf|Inf|INF)
+                  |\.(?:nan|NaN|NAN))$''', re.VERBOSE),
+    list('-+0123456789.'),
+)
 
 
 class ConfigError(ValueError):
@@ -59,7 +79,7 @@ def read_yaml(path: str | Path) -> Any:
     except OSError as exc:
         raise ConfigError(path, None, f'cannot read file ({exc.strerror or exc})') from exc
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_RosYamlLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
         where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
@@ -158,7 +178,9 @@ def _coerce(value: Any, annotation: Any, *, path: str | Path | None, key: str) -
             return tuple(_coerce(item, args[0], path=path, key=key) for item in value)
         if len(args) != len(value):
             raise ConfigError(path, key, f'expected {len(args)} items, got {len(value)}')
-        return tuple(_coerce(item, arg, path=path, key=key) for item, arg in zip(args, value))
+        return tuple(
+            _coerce(item, arg, path=path, key=key)
+            for item, arg in zip(args, value, strict=True))
     if annotation is bool:
         if not isinstance(value, bool):
             raise ConfigError(path, key, f'expected true or false, got {value!r}')
@@ -219,10 +241,10 @@ def dataclass_from_parameters(
         return cls(**values)
     except ValueError as exc:
         message = str(exc)
-        key = message.split(':', 1)[0].strip() if ':' in message else None
-        if key is not None and key not in fields:
-            key = None
-        raise ConfigError(path, key, message.split(':', 1)[1].strip() if key else message) from exc
+        head, sep, tail = message.partition(':')
+        if sep and head.strip() in fields:
+            raise ConfigError(path, head.strip(), tail.strip()) from exc
+        raise ConfigError(path, None, message) from exc
     except TypeError as exc:  # a required field without a default is missing
         raise ConfigError(path, None, str(exc)) from exc
 
