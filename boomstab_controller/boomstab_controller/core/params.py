@@ -1,0 +1,139 @@
+"""Parameters of the controller core, as ``controller_node`` loads them from its YAML file.
+
+Units: gains act on the estimator's physical high-passed error ``x_error`` (m) and its derivative
+``dx_error`` (m/s) and produce a valve fraction, so ``kp`` is in 1/m and ``kd`` in s/m. The
+shipped values in ``boomstab_controller/config/controller_node.yaml`` are the same as the
+defaults here; each carries its source there.
+
+Sign convention: ``x_error = x_ideal - x_hat`` (seed Section 4.3) and a positive valve command
+extends the cylinder. The gain ranges carry their sign: a range ``[kp_min, kp_max]`` may be
+negative (``kp_min = 0, kp_max = -100`` is valid) but may not change sign, and "big" (K' = 1)
+is the end with the larger magnitude, ``|kp_max| >= |kp_min|``. Negative gains are the default
+because on a flow-controlled valve the prototype in shared/notes/feasibility.md found damping only
+with negative Kd (and Kp): the lagged D term then acts as negative load-pressure (acceleration)
+feedback, while the seed's positive gains removed damping.
+
+To sweep, derive variants with ``dataclasses.replace(params, kd_max=-5.0)``; every variant is
+validated again.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Final
+
+from boomstab_middleware.paramfile import ConfigError, load_dataclass
+
+__all__ = [
+    'CONTROLLER_MODES',
+    'NODE_NAME',
+    'ControllerParams',
+    'default_params_path',
+    'load_controller_params',
+]
+
+#: Operating modes: the conventional system, fixed-gain PD, fuzzy gain-scheduled PD (seed §5).
+CONTROLLER_MODES: Final = ('off', 'pd', 'fuzzy_pd')
+
+#: The node whose ``ros__parameters`` section holds these parameters.
+NODE_NAME: Final = 'controller_node'
+
+_PACKAGE: Final = 'boomstab_controller'
+
+
+def _check_range(name_min: str, k_min: float, name_max: str, k_max: float) -> None:
+    if k_min * k_max < 0.0:
+        raise ValueError(
+            f'{name_max}: must have the same sign as {name_min} (or one of them be 0), '
+            f'got {name_min}={k_min}, {name_max}={k_max}')
+    if abs(k_max) < abs(k_min):
+        raise ValueError(
+            f'{name_max}: its magnitude is the "big" end of the range and must be at least '
+            f'|{name_min}|, got {name_min}={k_min}, {name_max}={k_max}')
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerParams:
+    """Controller parameters (frozen; derive variants with :func:`dataclasses.replace`).
+
+    Attributes:
+        mode: ``'off'`` (u_valve = headroom * u_operator), ``'pd'`` (fixed gains) or
+            ``'fuzzy_pd'`` (gains scheduled by the Tables 3-4 rule base).
+        kp_min: Kp at K'_p = 0, 1/m (valve fraction per m of x_error), signed.
+        kp_max: Kp at K'_p = 1, 1/m, signed, ``|kp_max| >= |kp_min|``.
+        kd_min: Kd at K'_d = 0, s/m (valve fraction per m/s of dx_error), signed.
+        kd_max: Kd at K'_d = 1, s/m, signed, ``|kd_max| >= |kd_min|``.
+        kp_fixed: Kp of mode ``'pd'``, 1/m.
+        kd_fixed: Kd of mode ``'pd'``, s/m.
+        command_headroom: Fraction of the valve the operator's 100 % maps to, in (0, 1]. It
+            applies in every mode and in fallback: it stands for a valve sized up by
+            1/headroom so that the uncontrolled flow is unchanged.
+        correction_limit: Largest |correction| the PD may add, valve fraction in (0, 2].
+        stale_timeout_s: Inputs whose time stamp differs from the update time by more than
+            this (s) are stale and the controller falls back to the operator's command.
+    """
+
+    mode: str = 'fuzzy_pd'
+    kp_min: float = 0.0  # 1/m, feasibility.md: fuzzy PD prototype range 0..-100 /m
+    kp_max: float = -100.0  # 1/m, feasibility.md: best fuzzy PD prototype, Kp -100 /m
+    kd_min: float = 0.0  # s/m, feasibility.md: fuzzy PD prototype range 0..-10 s/m
+    kd_max: float = -10.0  # s/m, feasibility.md: best fuzzy PD prototype, Kd -10 s/m
+    kp_fixed: float = 0.0  # 1/m, feasibility.md: best fixed PD names only Kd (so Kp = 0)
+    kd_fixed: float = -3.0  # s/m, feasibility.md: best fixed PD prototype, Kd -3 s/m
+    command_headroom: float = 1.0  # -, 1 = the seed's scheme; prototype 0.7-0.9 gave authority
+    correction_limit: float = 1.0  # -, valve fraction; 1 = no limit beyond the valve's range
+    stale_timeout_s: float = 0.005  # s, 5 control periods of 1 ms (~27 deg of a 96 rad/s mode)
+
+    def __post_init__(self) -> None:
+        if self.mode not in CONTROLLER_MODES:
+            raise ValueError(f'mode: must be one of {", ".join(CONTROLLER_MODES)}, '
+                             f'got {self.mode!r}')
+        for field in fields(self):
+            value = getattr(self, field.name)
+            if field.name != 'mode' and not (isinstance(value, (int, float))
+                                             and math.isfinite(value)):
+                raise ValueError(f'{field.name}: must be a finite number, got {value!r}')
+        _check_range('kp_min', self.kp_min, 'kp_max', self.kp_max)
+        _check_range('kd_min', self.kd_min, 'kd_max', self.kd_max)
+        if not 0.0 < self.command_headroom <= 1.0:
+            raise ValueError(
+                f'command_headroom: must be in (0, 1], got {self.command_headroom}')
+        if not 0.0 < self.correction_limit <= 2.0:
+            raise ValueError(
+                f'correction_limit: must be in (0, 2], got {self.correction_limit}')
+        if self.stale_timeout_s <= 0.0:
+            raise ValueError(f'stale_timeout_s: must be positive, got {self.stale_timeout_s}')
+
+
+def default_params_path() -> Path:
+    """The shipped ``controller_node.yaml``: in the source tree, else in the ament share dir.
+
+    Raises:
+        ConfigError: Neither location has the file.
+    """
+    here = Path(__file__).resolve()
+    candidates = [here.parents[2] / 'config' / f'{NODE_NAME}.yaml',
+                  Path(sys.prefix) / 'share' / _PACKAGE / 'config' / f'{NODE_NAME}.yaml']
+    if len(here.parents) > 5:
+        candidates.append(here.parents[5] / 'share' / _PACKAGE / 'config' / f'{NODE_NAME}.yaml')
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    raise ConfigError(candidates[0], None, 'shipped controller parameter file not found')
+
+
+def load_controller_params(path: str | Path | None = None) -> ControllerParams:
+    """Load :class:`ControllerParams` from a ROS 2 parameter file (node ``controller_node``).
+
+    Args:
+        path: The YAML file; default the shipped ``config/controller_node.yaml``.
+
+    Raises:
+        ConfigError: Unreadable or malformed file, unknown key, or a value the parameters
+            reject (the message names the key).
+    """
+    return load_dataclass(ControllerParams, path if path is not None else default_params_path(),
+                          NODE_NAME)
