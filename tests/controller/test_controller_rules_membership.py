@@ -50,7 +50,7 @@ def test_tables_are_not_transpose_symmetric() -> None:
 
 
 def test_rule_list_reads_like_the_tables() -> None:
-    rules = PAPER_RULE_BASE.rules()
+    rules = PAPER_RULE_BASE.rules
     assert len(rules) == 49
     zo_zo = next(rule for rule in rules if rule.x_set == 'ZO' and rule.dx_set == 'ZO')
     assert (zo_zo.kp_set, zo_zo.kd_set) == ('B', 'B')

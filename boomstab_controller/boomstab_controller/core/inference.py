@@ -165,7 +165,7 @@ def normalised_gains_reference(
     x_clipped = min(1.0, max(-1.0, x_error_norm))
     dx_clipped = min(1.0, max(-1.0, dx_error_norm))
     total = kp_sum = kd_sum = 0.0
-    for rule in rule_base.rules():
+    for rule in rule_base.rules:
         x_foot_low, x_foot_high = INPUT_SET_FEET[rule.row]
         dx_foot_low, dx_foot_high = INPUT_SET_FEET[rule.column]
         strength = (

@@ -74,11 +74,11 @@ def triangle(
     """
     x_array = np.asarray(x, dtype=np.float64)
     a, b, c = (np.asarray(v, dtype=np.float64) for v in (a, b, c))
+    # For a < b < c the four cases are min(rising, falling) clipped at 0: on (a, b] the rising
+    # side is <= 1 <= the falling side, on (b, c] the other way round, outside both <= 0.
     rising = (x_array - a) / (b - a)
     falling = (c - x_array) / (c - b)
-    inside = np.where(x_array <= b, rising, falling)
-    membership = np.where((x_array <= a) | (x_array > c), 0.0, inside)
-    return np.where(np.isnan(x_array), np.nan, membership)
+    return np.maximum(np.minimum(rising, falling), 0.0)
 
 
 def input_memberships(x_norm: npt.ArrayLike) -> FloatArray:

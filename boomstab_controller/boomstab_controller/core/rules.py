@@ -16,6 +16,7 @@ above is the one the printed tables use, rows x̄_error NB..PB, columns Δx̄_er
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Final
 
 import numpy as np
@@ -122,6 +123,7 @@ class RuleBase:
         """(7, 7) mask, True where the K'_d rule's output set is B."""
         return np.array([[entry == 'B' for entry in row] for row in self.kd_table])
 
+    @cached_property
     def rules(self) -> tuple[Rule, ...]:
         """All 49 rules, row by row, as a reader would list them from the tables."""
         return tuple(
