@@ -1,0 +1,124 @@
+"""Backend choice and the entry point node executables call.
+
+``rclpy`` where it imports and ``$BOOMSTAB_MIDDLEWARE`` is not ``dds``; otherwise the
+ROS-free Cyclone DDS backend. ``BOOMSTAB_MIDDLEWARE=rclpy`` insists on rclpy (an error if it
+does not import).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+import signal
+import sys
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Any
+
+from boomstab_middleware.args import RosArgsError
+from boomstab_middleware.names import RosNameError
+from boomstab_middleware.parameters import ParameterError
+from boomstab_middleware.paramfile import ConfigError
+
+__all__ = ['BACKENDS', 'backend_name', 'message_type', 'run_node']
+
+BACKENDS = ('rclpy', 'dds')
+
+
+@functools.cache
+def backend_name() -> str:
+    """'rclpy' or 'dds' (decided once per process).
+
+    Raises:
+        RuntimeError: ``BOOMSTAB_MIDDLEWARE`` is unknown, or 'rclpy' without rclpy.
+    """
+    wanted = os.environ.get('BOOMSTAB_MIDDLEWARE', '').strip().lower()
+    if wanted not in ('', *BACKENDS):
+        raise RuntimeError(f"BOOMSTAB_MIDDLEWARE='{wanted}': expected 'rclpy' or 'dds'")
+    if wanted == 'dds':
+        return 'dds'
+    has_rclpy = importlib.util.find_spec('rclpy') is not None
+    if wanted == 'rclpy' and not has_rclpy:
+        raise RuntimeError("BOOMSTAB_MIDDLEWARE='rclpy' but rclpy does not import "
+                           '(source a ROS 2 Jazzy install)')
+    return 'rclpy' if has_rclpy else 'dds'
+
+
+def message_type(name: str) -> type[Any]:
+    """The message class of the active backend for ``pkg/msg/Name``.
+
+    rclpy: the rosidl-generated class; DDS: the class generated from the .msg definition.
+    """
+    if backend_name() == 'rclpy':
+        from boomstab_middleware import rclpy_backend  # noqa: PLC0415 - needs rclpy
+
+        return rclpy_backend.message_type(name)
+    from boomstab_middleware.dds_types import message_class  # noqa: PLC0415 - needs cyclonedds
+
+    return message_class(name)
+
+
+def run_node(
+    node_factory: Callable[[Any], Any],
+    argv: Sequence[str] | None = None,
+    *,
+    node_name: str,
+) -> int:
+    """Create the node, build the application on it, and run until shutdown.
+
+    ``node_factory(node)`` builds the application (wiring publishers, subscriptions, timers).
+    If the object it returns has a ``run()`` method, that is called instead of spinning (a
+    lockstep loop that calls ``node.spin_once``); its return value is the exit status.
+    SIGINT and SIGTERM end the run cleanly (status 0).
+
+    Args:
+        node_factory: Called once with the node.
+        argv: Arguments without the program name (default ``sys.argv[1:]``), incl. ``--ros-args``.
+        node_name: Default node name (``-r __node:=`` overrides it).
+
+    Returns:
+        Exit status: 0, the ``run()`` result, or 2 after printing a one-line error for a bad
+        command line, parameter file or parameter value.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if backend_name() == 'rclpy':
+        from boomstab_middleware import rclpy_backend  # noqa: PLC0415 - needs rclpy
+
+        return rclpy_backend.run(node_factory, argv, node_name)
+    return _run_dds(node_factory, argv, node_name)
+
+
+def _run_dds(node_factory: Callable[[Any], Any], argv: list[str], node_name: str) -> int:
+    from boomstab_middleware.dds_backend import (  # noqa: PLC0415 - needs cyclonedds
+        DdsNode,
+        MiddlewareError,
+        shutdown_default_context,
+    )
+
+    try:
+        node = DdsNode(node_name, argv)
+    except (RosArgsError, ConfigError, RosNameError, ParameterError, MiddlewareError) as exc:
+        print(f'{node_name}: error: {exc}', file=sys.stderr)
+        return 2
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        node.shutdown()
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        try:
+            app = node_factory(node)
+        except (ConfigError, ParameterError) as exc:
+            print(f'{node.get_name()}: error: {exc}', file=sys.stderr)
+            return 2
+        runner = getattr(app, 'run', None)
+        if callable(runner):
+            return int(runner() or 0)
+        node.spin()
+        return 0
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        node.destroy_node()
+        shutdown_default_context()
