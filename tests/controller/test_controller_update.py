@@ -187,12 +187,15 @@ def check_output(out: ControllerOutput) -> None:
 @settings(max_examples=300, deadline=None)
 @given(mode=st.sampled_from(['off', 'pd', 'fuzzy_pd']), t=any_float, u=any_float,
        t_in=any_float, x_error=any_float, dx_error=any_float, x_norm=any_float,
-       dx_norm=any_float, degraded=st.booleans(), headroom=st.floats(0.05, 1.0))
+       dx_norm=any_float, degraded=st.booleans(), headroom=st.floats(0.05, 1.0),
+       kp_fixed=st.floats(-1e300, 1e300), kd_fixed=st.floats(-1e300, 1e300))
 def test_output_is_always_finite_and_in_range(mode: str, t: float, u: float, t_in: float,
                                               x_error: float, dx_error: float, x_norm: float,
                                               dx_norm: float, degraded: bool,
-                                              headroom: float) -> None:
-    params = replace(BASE, mode=mode, command_headroom=headroom, kp_fixed=-50.0)
+                                              headroom: float, kp_fixed: float,
+                                              kd_fixed: float) -> None:
+    params = replace(BASE, mode=mode, command_headroom=headroom, kp_fixed=kp_fixed,
+                     kd_fixed=kd_fixed)
     controller = Controller(params)
     inputs = ControllerInput(t=t_in, x_error=x_error, dx_error=dx_error, x_error_norm=x_norm,
                              dx_error_norm=dx_norm, degraded=degraded)
@@ -214,3 +217,12 @@ def test_valid_fresh_inputs_never_fall_back(u: float, x_error: float, dx_error: 
     # gains stay inside their signed ranges
     assert params.kp_max <= out.kp <= params.kp_min
     assert params.kd_max <= out.kd <= params.kd_min
+
+
+def test_update_accepts_an_estimate_like_object_directly() -> None:
+    # The in-process closed loop passes the estimator's Estimate as it is.
+    estimate = FakeEstimate(t=2.0, x_error=0.001, dx_error=0.02, x_error_norm=0.1,
+                            dx_error_norm=-0.2, degraded=False)
+    direct = Controller(BASE).update(2.0, 0.3, estimate)  # type: ignore[arg-type]
+    converted = Controller(BASE).update(2.0, 0.3, ControllerInput.from_estimate(estimate))
+    assert direct == converted and not direct.fallback
