@@ -1,0 +1,1 @@
+"""Plant core: parameters, right-hand side, integrator, plant, sensors, scenarios, metrics."""

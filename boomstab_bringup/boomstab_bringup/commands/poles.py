@@ -1,0 +1,51 @@
+"""``boomstab poles``: dominant poles of the linearised uncontrolled plant (Table 5 layout)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from boomstab_sim.core.calibration import OPERATING_POINT_S, PAPER_POLE, run_open_loop
+from boomstab_sim.core.linearize import dominant_pole_pair, linearize, pole_table
+from boomstab_sim.core.params import load_plant_params, pack_params
+from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
+
+NAME = 'poles'
+HELP = 'dominant poles and damping of the linearised plant at +100 % extension (Table 5)'
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register the options of ``boomstab poles``."""
+    parser.add_argument('--scenario', type=Path, default=None,
+                        help='scenario YAML (mass_scale and plant_overrides are used; '
+                             'default: the paper profile)')
+    parser.add_argument('--plant-params', type=Path, default=None,
+                        help='plant parameter file (default: the shipped plant_node.yaml)')
+    parser.add_argument('--all', action='store_true', help='list every pole')
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print Table 5's layout: dominant pair, damping, paper's values."""
+    scenario = load_scenario(args.scenario if args.scenario is not None
+                             else paper_scenario_path())
+    params = scenario.plant_params(load_plant_params(args.plant_params))
+    steady = type(scenario)(name=f'{scenario.name}_extension', duration_s=OPERATING_POINT_S,
+                            command=(type(scenario.command[0])(t=0.0, u=0.0),
+                                     type(scenario.command[0])(t=2.0, u=1.0)),
+                            mass_scale=scenario.mass_scale)
+    _, states, _ = run_open_loop(params, steady)
+    lin = linearize(states[-1], 1.0, pack_params(params, mass_scale=scenario.mass_scale))
+    pair = dominant_pole_pair(lin, spool_wn_rad_s=params.spool_wn_rad_s)
+    paper_wn = abs(complex(*PAPER_POLE))
+    print(f'Table 5: dominant poles, U_cmd = +100 % (1.5 s into extension), output velocity '
+          f'({scenario.name}, mass x{scenario.mass_scale:g})')
+    print(f'{"":14s} {"pole":>22s} {"wn rad/s":>9s} {"damping":>8s}')
+    print(f'{"model":14s} {pair.real:9.2f} +-{pair.imag:8.2f}i {pair.wn_rad_s:9.1f} '
+          f'{pair.zeta:8.4f}')
+    print(f'{"paper":14s} {PAPER_POLE[0]:9.2f} +-{PAPER_POLE[1]:8.2f}i {paper_wn:9.1f} '
+          f'{-PAPER_POLE[0] / paper_wn:8.4f}')
+    if args.all:
+        print('all poles:')
+        for pole, wn, zeta in pole_table(lin):
+            print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  wn {wn:10.1f}  zeta {zeta:7.4f}')
+    return 0

@@ -1,0 +1,108 @@
+"""``boomstab sim``: run one scenario in this process, write metrics.json and PNG plots."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib
+import sys
+from pathlib import Path
+from typing import Any
+
+from boomstab_bringup.closed_loop import run_closed_loop, summary_metrics, write_metrics
+from boomstab_bringup.plots import plot_run
+from boomstab_sim.core.calibration import PAPER_NO_CONTROL
+from boomstab_sim.core.params import load_plant_params
+from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
+
+NAME = 'sim'
+HELP = 'run a scenario in one process (no middleware); write metrics.json and plots'
+
+CONTROLLERS = ('off', 'pd', 'fuzzy_pd')
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register the options of ``boomstab sim``."""
+    parser.add_argument('--scenario', type=Path, default=None,
+                        help='scenario YAML (default: the paper profile, Figure 14)')
+    parser.add_argument('--controller', choices=CONTROLLERS, default='off',
+                        help="'off' = valve command is the operator command; 'pd' and "
+                             "'fuzzy_pd' need boomstab_controller and boomstab_estimator")
+    parser.add_argument('--out', type=Path, default=Path('out/sim'), help='output folder')
+    parser.add_argument('--plant-params', type=Path, default=None,
+                        help='plant parameter file (default: boomstab_sim/config/plant_node.yaml)')
+    parser.add_argument('--no-plots', action='store_true', help='skip the PNG plots')
+
+
+def build_controller(mode: str) -> tuple[Any, Any]:
+    """Estimator and controller cores for ``mode`` ('pd' or 'fuzzy_pd').
+
+    Raises:
+        RuntimeError: The estimator or controller package (or its API) is missing.
+    """
+    try:
+        estimator_core = importlib.import_module('boomstab_estimator.core')
+        controller_core = importlib.import_module('boomstab_controller.core')
+        estimator = estimator_core.Estimator(estimator_core.load_estimator_params())
+        controller_params = controller_core.load_controller_params()
+        controller_params = dataclasses.replace(controller_params, mode=mode)
+        controller = controller_core.Controller(controller_params)
+    except (ImportError, AttributeError) as exc:
+        raise RuntimeError(
+            f"--controller {mode} needs the boomstab_estimator and boomstab_controller cores "
+            f'(Estimator, Controller, load_*_params), which are not available here: {exc}'
+        ) from exc
+    return estimator, controller
+
+
+def table6_text(metrics: dict[str, Any]) -> str:
+    """Table 6's no-control layout with the paper's numbers beside the model's."""
+    by_name = {event['name']: event for event in metrics['events']}
+    labels = {'extend_start': 'Beginning of extension (2 s)',
+              'extend_stop': 'Stopping after extension (5 s)',
+              'retract_start': 'Beginning of retraction (10 s)',
+              'retract_stop': 'Stopping after retraction (12 s)'}
+    lines = [f'Table 6 ({metrics["scenario"]}, controller {metrics["controller"]}): '
+             'pressure P1 overshoot and 5 % settling time',
+             f'{"condition":34s} {"overshoot %":>12s} {"paper":>7s} {"settling s":>11s} '
+             f'{"paper":>7s}']
+    for name, overshoot, settling in PAPER_NO_CONTROL:
+        event = by_name.get(name)
+        if event is None:
+            lines.append(f'{labels[name]:34s} {"-":>12s} {overshoot:7.1f} {"-":>11s} '
+                         f'{settling:7.2f}')
+            continue
+        lines.append(f'{labels[name]:34s} {event["overshoot_pct"]:12.1f} {overshoot:7.1f} '
+                     f'{event["settling_time_s"]:11.2f} {settling:7.2f}')
+    others = [e for e in metrics['events'] if e['name'] not in labels or
+              list(by_name).count(e['name']) > 1]
+    for event in others:
+        lines.append(f'{event["name"] + " at " + format(event["t_s"], ".2f") + " s":34s} '
+                     f'{event["overshoot_pct"]:12.1f} {"":7s} {event["settling_time_s"]:11.2f}')
+    lines.append(f'final position {1e3 * metrics["final_position_m"]:.1f} mm, '
+                 f'max |valve command| {metrics["max_abs_valve_command"]:.2f}')
+    return '\n'.join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the scenario, write DIR/metrics.json and plots, print Table 6."""
+    scenario_path = args.scenario if args.scenario is not None else paper_scenario_path()
+    scenario = load_scenario(scenario_path)
+    plant_params = load_plant_params(args.plant_params)
+    estimator = controller = None
+    if args.controller != 'off':
+        try:
+            estimator, controller = build_controller(args.controller)
+        except RuntimeError as exc:
+            print(f'boomstab sim: error: {exc}', file=sys.stderr)
+            return 1
+    record = run_closed_loop(scenario, plant_params=plant_params, estimator=estimator,
+                             controller=controller)
+    metrics = summary_metrics(record, controller=args.controller)
+    path = write_metrics(args.out / 'metrics.json', metrics)
+    print(table6_text(metrics))
+    print(f'wrote {path}')
+    if not args.no_plots:
+        for png in plot_run(record, args.out, label=f'controller {args.controller}'):
+            print(f'wrote {png}')
+    return 0

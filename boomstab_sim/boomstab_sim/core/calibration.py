@@ -1,0 +1,350 @@
+"""Calibration of the uncontrolled plant to the seed's Table 6 (no control) and Table 5.
+
+:func:`evaluate` runs the paper scenario (compiled open loop, identical to the closed loop
+with no controller) and returns the eight Table 6 numbers, the Table 5 pole pair and the
+hard-constraint checks. :func:`calibrate` refits a chosen set of parameters from a stated
+starting point with bounded Nelder-Mead or differential evolution, within a time box.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from boomstab_sim.core import model as m
+from boomstab_sim.core.integrator import simulate_open_loop
+from boomstab_sim.core.linearize import dominant_pole_pair, linearize
+from boomstab_sim.core.metrics import EventMetric, command_events, event_metrics
+from boomstab_sim.core.params import PlantParams, pack_params
+from boomstab_sim.core.plant import initial_state
+from boomstab_sim.core.scenario import Scenario
+
+__all__ = [
+    'PAPER_NO_CONTROL',
+    'PAPER_POLE',
+    'CalibrationResult',
+    'FitParameter',
+    'Target',
+    'calibrate',
+    'default_fit_parameters',
+    'evaluate',
+    'residual_table',
+]
+
+Array = npt.NDArray[np.float64]
+_LOG = logging.getLogger(__name__)
+
+# Seed Table 6, no-control rows: (event, overshoot %, settling s).
+PAPER_NO_CONTROL = (
+    ('extend_start', 54.5, 0.34),
+    ('extend_stop', 35.8, 0.73),
+    ('retract_start', 72.0, 0.66),
+    ('retract_stop', 34.0, 0.68),
+)
+# Seed Table 5, no control: -5.36 +- 100i, damping 0.0535.
+PAPER_POLE = (-5.36, 100.0)
+OVERSHOOT_TOLERANCE = 0.20  # relative (issue 2)
+SETTLING_TOLERANCE = 0.30  # relative (issue 2)
+WN_TOLERANCE = 0.10  # relative (issue 2)
+ZETA_RANGE = (0.035, 0.075)  # issue 2
+OPERATING_POINT_S = 3.5  # s, steady +100 % extension in the paper scenario (Table 5)
+END_STOP_MARGIN_M = 0.002  # m, closer than this to a stop counts as reaching it
+
+
+@dataclass(frozen=True, kw_only=True)
+class Target:
+    """One calibration target with its tolerance and the model's value."""
+
+    name: str
+    paper: float
+    model: float
+    low: float
+    high: float
+
+    @property
+    def met(self) -> bool:
+        """True if the model value lies within [low, high]."""
+        return self.low <= self.model <= self.high
+
+    @property
+    def relative_residual(self) -> float:
+        """(model - paper) / paper."""
+        return (self.model - self.paper) / abs(self.paper)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CalibrationResult:
+    """Everything a calibration step needs to know about one parameter set."""
+
+    events: tuple[EventMetric, ...]
+    wn_rad_s: float
+    zeta: float
+    pole_real: float
+    pole_imag: float
+    min_position_m: float
+    max_position_m: float
+    min_pressure_abs_pa: float
+    end_stop_reached: bool
+    cavitated: bool
+    finite: bool
+
+    def targets(self) -> list[Target]:
+        """The ten targets (8 of Table 6, wn and zeta of Table 5)."""
+        by_name = {event.name: event for event in self.events}
+        out: list[Target] = []
+        for name, overshoot, settling in PAPER_NO_CONTROL:
+            event = by_name.get(name)
+            os_model = event.overshoot_pct if event is not None else math.nan
+            st_model = event.settling_time_s if event is not None else math.nan
+            out.append(Target(name=f'{name} overshoot %', paper=overshoot, model=os_model,
+                              low=overshoot * (1 - OVERSHOOT_TOLERANCE),
+                              high=overshoot * (1 + OVERSHOOT_TOLERANCE)))
+            out.append(Target(name=f'{name} settling s', paper=settling, model=st_model,
+                              low=settling * (1 - SETTLING_TOLERANCE),
+                              high=settling * (1 + SETTLING_TOLERANCE)))
+        wn_paper = math.hypot(*PAPER_POLE)
+        out.append(Target(name='Table 5 wn rad/s', paper=wn_paper, model=self.wn_rad_s,
+                          low=wn_paper * (1 - WN_TOLERANCE), high=wn_paper * (1 + WN_TOLERANCE)))
+        out.append(Target(name='Table 5 zeta', paper=-PAPER_POLE[0] / wn_paper, model=self.zeta,
+                          low=ZETA_RANGE[0], high=ZETA_RANGE[1]))
+        return out
+
+    @property
+    def constraints_hold(self) -> bool:
+        """No end stop reached, no non-finite state."""
+        return self.finite and not self.end_stop_reached
+
+    def cost(self) -> float:
+        """Sum of squared tolerance-normalised misses (0 inside every band) plus penalties."""
+        total = 0.0
+        for target in self.targets():
+            if not math.isfinite(target.model):
+                total += 100.0
+                continue
+            half_width = 0.5 * (target.high - target.low)
+            centre = 0.5 * (target.high + target.low)
+            miss = max(abs(target.model - centre) - half_width, 0.0) / half_width
+            # Table 6 first (weight 1), Table 5 second (0.5); a small pull towards the
+            # paper's value inside the band breaks ties.
+            weight = 0.5 if target.name.startswith('Table 5') else 1.0
+            inside = min(abs(target.model - centre) / half_width, 1.0)
+            total += weight * (miss * miss + 0.05 * inside * inside)
+        if self.end_stop_reached:
+            total += 50.0
+        if self.cavitated:
+            total += 5.0
+        if not self.finite:
+            total += 1e3
+        return total
+
+
+def paper_scenario() -> Scenario:
+    """The Figure 14 profile, independent of any file."""
+    from boomstab_sim.core.scenario import CommandStep  # noqa: PLC0415 (avoid a cycle)
+
+    return Scenario(name='paper', duration_s=15.0, command=(
+        CommandStep(t=0.0, u=0.0), CommandStep(t=2.0, u=1.0), CommandStep(t=5.0, u=0.0),
+        CommandStep(t=10.0, u=-1.0), CommandStep(t=12.0, u=0.0)))
+
+
+def run_open_loop(params: PlantParams, scenario: Scenario, *, dt: float = 1e-3
+                  ) -> tuple[Array, Array, Array]:
+    """Compiled run with valve command = operator command: (t, states, commands)."""
+    n_steps = round(scenario.duration_s / dt)
+    array = pack_params(params, mass_scale=scenario.mass_scale)
+    times = np.array([step.t for step in scenario.command])
+    values = np.array([step.u for step in scenario.command])
+    states, commands = simulate_open_loop(
+        initial_state(params, mass_scale=scenario.mass_scale), array, times, values, dt=dt,
+        n_steps=n_steps, substeps=params.integrator_substeps,
+        jacobian_interval=params.integrator_jacobian_interval)
+    t: Array = np.arange(n_steps + 1, dtype=np.float64) * dt
+    return t, states, commands
+
+
+def evaluate(params: PlantParams, *, scenario: Scenario | None = None,
+             dt: float = 1e-3) -> CalibrationResult:
+    """Table 6 metrics, Table 5 pair and constraint checks for one parameter set."""
+    scenario = scenario if scenario is not None else paper_scenario()
+    t, states, _ = run_open_loop(params, scenario, dt=dt)
+    finite = bool(np.all(np.isfinite(states)))
+    p_atm = params.atmospheric_pressure_abs_pa
+    events = command_events([s.t for s in scenario.command], [s.u for s in scenario.command])
+    metrics: tuple[EventMetric, ...] = ()
+    wn = zeta = real = imag = math.nan
+    if finite:
+        metrics = tuple(event_metrics(t, states[:, m.S_P1] - p_atm, events,
+                                      end_time_s=scenario.duration_s))
+        k_op = round(OPERATING_POINT_S / dt)
+        try:
+            pair = dominant_pole_pair(
+                linearize(states[k_op], 1.0, pack_params(params, mass_scale=scenario.mass_scale)),
+                spool_wn_rad_s=params.spool_wn_rad_s)
+            wn, zeta, real, imag = pair.wn_rad_s, pair.zeta, pair.real, pair.imag
+        except (ValueError, np.linalg.LinAlgError):
+            pass
+    positions = states[:, m.S_X] if finite else np.array([math.nan])
+    pressures = states[:, [m.S_P1, m.S_P2, m.S_PWE, m.S_PWR]] if finite else np.array([math.nan])
+    min_position = float(np.min(positions))
+    max_position = float(np.max(positions))
+    min_pressure = float(np.min(pressures))
+    return CalibrationResult(
+        events=metrics, wn_rad_s=wn, zeta=zeta, pole_real=real, pole_imag=imag,
+        min_position_m=min_position, max_position_m=max_position,
+        min_pressure_abs_pa=min_pressure,
+        end_stop_reached=(not finite or min_position < END_STOP_MARGIN_M
+                          or max_position > params.stroke_m - END_STOP_MARGIN_M),
+        cavitated=(not finite or min_pressure
+                   < params.cavitation_pressure_abs_pa + params.cavitation_knee_pa),
+        finite=finite)
+
+
+@dataclass(frozen=True, kw_only=True)
+class FitParameter:
+    """One fitted field of :class:`PlantParams` with its bounds (searched in log space)."""
+
+    name: str
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        if not 0 < self.low < self.high:
+            raise ValueError(f'{self.name}: bounds must satisfy 0 < low < high')
+
+
+def default_fit_parameters() -> tuple[FitParameter, ...]:
+    """The parameters the seed leaves open, with physically plausible bounds."""
+    return (
+        FitParameter(name='mass_eff_kg', low=300.0, high=3000.0),
+        FitParameter(name='gravity_force_n', low=8000.0, high=20000.0),
+        FitParameter(name='bulk_modulus_pa', low=5e8, high=1.8e9),
+        FitParameter(name='cbv_piston_crack_pa', low=100e5, high=280e5),
+        FitParameter(name='cbv_piston_span_pa', low=5e5, high=150e5),
+        FitParameter(name='cbv_rod_crack_pa', low=10e5, high=80e5),
+        FitParameter(name='cbv_flow_gain', low=5e-8, high=1e-6),
+        FitParameter(name='cbv_time_constant_s', low=1e-3, high=3e-2),
+        FitParameter(name='cbv_hysteresis_pa', low=5e4, high=20e5),
+        FitParameter(name='line_resistance_extend_pa_s_m3', low=5e8, high=5e10),
+        FitParameter(name='line_resistance_retract_pa_s_m3', low=5e8, high=5e10),
+        FitParameter(name='coulomb_friction_n', low=5.0, high=300.0),
+        FitParameter(name='viscous_friction_n_s_m', low=10.0, high=2e4),
+        FitParameter(name='spool_full_stroke_time_s', low=3e-3, high=5e-2),
+        FitParameter(name='spool_wn_rad_s', low=150.0, high=800.0),
+        FitParameter(name='work_port_volume_m3', low=2e-5, high=5e-4),
+        FitParameter(name='cbv_rod_span_pa', low=5e5, high=150e5),
+        FitParameter(name='valve_max_flow_m3s', low=1.5e-4, high=2.05e-4),
+    )
+
+
+def _with_vector(base: PlantParams, fit: Sequence[FitParameter], z: Array) -> PlantParams:
+    values: dict[str, Any] = {p.name: float(math.exp(v)) for p, v in zip(fit, z, strict=True)}
+    if 'static_friction_n' not in values and 'coulomb_friction_n' in values:
+        values['static_friction_n'] = max(base.static_friction_n, values['coulomb_friction_n'])
+    return dataclasses.replace(base, **values)
+
+
+def calibrate(
+    start: PlantParams,
+    *,
+    fit: Sequence[FitParameter] | None = None,
+    method: str = 'nelder-mead',
+    time_limit_s: float = 600.0,
+    seed: int = 0,
+    progress: Callable[[float, PlantParams], None] | None = None,
+) -> tuple[PlantParams, CalibrationResult]:
+    """Refit ``fit`` parameters of ``start`` to Tables 5-6 within ``time_limit_s``.
+
+    Args:
+        start: Starting point (its values also fix every parameter not fitted).
+        fit: Parameters and bounds; :func:`default_fit_parameters` when None.
+        method: 'nelder-mead' (local, from ``start``) or 'differential-evolution' (global,
+            ``start`` seeds the population).
+        time_limit_s: Wall-clock budget; the best point so far is returned when it runs out.
+        seed: Random seed of differential evolution.
+        progress: Called with (cost, params) at each improvement.
+
+    Raises:
+        ValueError: Unknown method, or a start value outside its bounds.
+    """
+    from scipy import optimize  # noqa: PLC0415 (scipy is slow to import)
+
+    fit = tuple(fit) if fit is not None else default_fit_parameters()
+    z0 = np.array([math.log(getattr(start, p.name)) for p in fit])
+    lower = np.array([math.log(p.low) for p in fit])
+    upper = np.array([math.log(p.high) for p in fit])
+    for p, value in zip(fit, z0, strict=True):
+        if not math.log(p.low) - 1e-12 <= value <= math.log(p.high) + 1e-12:
+            raise ValueError(f'{p.name}: start value {math.exp(value):g} outside its bounds')
+    deadline = time.monotonic() + time_limit_s
+    best: dict[str, object] = {'cost': math.inf, 'z': z0}
+
+    class _TimeUpError(Exception):
+        pass
+
+    def objective(z: Array) -> float:
+        z = np.clip(z, lower, upper)
+        try:
+            params = _with_vector(start, fit, z)
+        except ValueError:
+            return 1e6
+        cost = evaluate(params).cost()
+        if cost < float(best['cost']):  # type: ignore[arg-type]
+            best['cost'] = cost
+            best['z'] = z.copy()
+            if progress is not None:
+                progress(cost, params)
+        if time.monotonic() > deadline:
+            raise _TimeUpError
+        return cost
+
+    try:
+        if method == 'nelder-mead':
+            optimize.minimize(objective, z0, method='Nelder-Mead',
+                              bounds=list(zip(lower, upper, strict=True)),
+                              options={'maxfev': 100000, 'xatol': 1e-3, 'fatol': 1e-4,
+                                       'initial_simplex': _initial_simplex(z0, lower, upper)})
+        elif method == 'differential-evolution':
+            optimize.differential_evolution(
+                objective, list(zip(lower, upper, strict=True)), x0=z0, seed=seed,
+                popsize=8, maxiter=100000, tol=1e-6, polish=False, init='sobol')
+        else:
+            raise ValueError(f'method: unknown {method!r}')
+    except _TimeUpError:
+        _LOG.info('calibration time box of %.0f s reached', time_limit_s)
+    params = _with_vector(start, fit, np.asarray(best['z']))
+    return params, evaluate(params)
+
+
+def _initial_simplex(z0: Array, lower: Array, upper: Array) -> Array:
+    """Simplex of +-15 % (in log space, bounded) steps around the start."""
+    n = z0.size
+    simplex = np.tile(z0, (n + 1, 1))
+    for i in range(n):
+        step = 0.15 if z0[i] + 0.15 <= upper[i] else -0.15
+        simplex[i + 1, i] = float(np.clip(z0[i] + step, lower[i], upper[i]))
+    return simplex
+
+
+def residual_table(result: CalibrationResult) -> str:
+    """Text table of every target: paper, model, band, relative residual, met."""
+    lines = [f'{"target":30s} {"paper":>8s} {"model":>8s} {"band":>17s} {"resid":>7s}  met']
+    for target in result.targets():
+        lines.append(
+            f'{target.name:30s} {target.paper:8.3f} {target.model:8.3f} '
+            f'[{target.low:7.3f},{target.high:7.3f}] {100 * target.relative_residual:6.1f}%  '
+            f'{"yes" if target.met else "NO"}')
+    met = sum(t.met for t in result.targets())
+    lines.append(
+        f'{met}/10 targets met; stroke {1e3 * result.min_position_m:.1f}-'
+        f'{1e3 * result.max_position_m:.1f} mm (end stop reached: {result.end_stop_reached}); '
+        f'min pressure {result.min_pressure_abs_pa / 1e5:.2f} bar abs '
+        f'(cavitation: {result.cavitated})')
+    return '\n'.join(lines)

@@ -1,0 +1,147 @@
+"""Table 6 metrics: pressure overshoot and settling time after each command change.
+
+Definitions (see docs/plant.md for why this reading of the seed's Table 6):
+
+- the signal is the piston-side chamber pressure P1 as a gauge pressure (what the seed's
+  chamber transducer 8.3 reads and Figure 15 plots);
+- an event is every change of the operator's command; its window runs to the next event (or
+  the end of the run);
+- ``P_final`` is the mean of the signal over the last ``final_window_s`` (0.4 s) of the window;
+- overshoot = ``max |P1 - P_final| / P_final`` over the window, in percent;
+- settling time = time from the event to the last instant the signal is outside the band
+  ``P_final * (1 +- band)`` (band 0.05), 0 if it never leaves it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    'CommandEvent',
+    'EventMetric',
+    'command_events',
+    'event_metrics',
+]
+
+Array = npt.NDArray[np.float64]
+
+_EPS_COMMAND = 1e-12
+
+
+@dataclass(frozen=True, kw_only=True)
+class CommandEvent:
+    """One change of the operator command."""
+
+    name: str  # extend_start, extend_stop, retract_start, retract_stop or step
+    t_s: float  # s, time of the change
+    u_before: float  # command before the change, fraction of full scale
+    u_after: float  # command after the change
+
+
+@dataclass(frozen=True, kw_only=True)
+class EventMetric:
+    """Overshoot and settling after one command event."""
+
+    name: str
+    t_s: float  # s
+    signal: str  # which pressure the metric was computed on
+    overshoot_pct: float  # %
+    settling_time_s: float  # s
+    p_final_pa: float  # Pa gauge, the level the signal settles to
+    window_end_s: float  # s, end of the evaluation window
+
+
+def _event_name(u_before: float, u_after: float) -> str:
+    if abs(u_before) <= _EPS_COMMAND and u_after > 0:
+        return 'extend_start'
+    if u_before > 0 and abs(u_after) <= _EPS_COMMAND:
+        return 'extend_stop'
+    if abs(u_before) <= _EPS_COMMAND and u_after < 0:
+        return 'retract_start'
+    if u_before < 0 and abs(u_after) <= _EPS_COMMAND:
+        return 'retract_stop'
+    return 'step'
+
+
+def command_events(times: Sequence[float], values: Sequence[float]) -> list[CommandEvent]:
+    """Events from a piecewise-constant command given as (time, value) steps.
+
+    The command is 0 before the first step. Steps that do not change the value are skipped.
+    """
+    events: list[CommandEvent] = []
+    current = 0.0
+    for t, value in zip(times, values, strict=True):
+        if abs(value - current) > _EPS_COMMAND:
+            events.append(CommandEvent(
+                name=_event_name(current, value), t_s=float(t), u_before=current,
+                u_after=float(value)))
+        current = float(value)
+    return events
+
+
+def event_metrics(
+    t: Array,
+    signal: Array,
+    events: Sequence[CommandEvent],
+    *,
+    signal_name: str = 'p_chamber_piston',
+    band: float = 0.05,
+    final_window_s: float = 0.4,
+    end_time_s: float | None = None,
+) -> list[EventMetric]:
+    """Overshoot and settling time of ``signal`` after each event.
+
+    Args:
+        t: Sample times (s), ascending.
+        signal: Signal samples (Pa gauge) at ``t``.
+        events: Command events in time order.
+        signal_name: Name written into the results.
+        band: Relative settling band (0.05 = +-5 % of the final value).
+        final_window_s: Length of the averaging window for the final value (s).
+        end_time_s: End of the last window; the last sample time when None.
+
+    Raises:
+        ValueError: Arrays of different length, non-finite samples, or a bad band/window.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    signal = np.asarray(signal, dtype=np.float64)
+    if t.shape != signal.shape or t.ndim != 1:
+        raise ValueError('signal: must be a 1-D array of the same length as t')
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(signal))):
+        raise ValueError('signal: contains non-finite samples')
+    if not 0.0 < band < 1.0:
+        raise ValueError('band: must lie in (0, 1)')
+    if final_window_s <= 0:
+        raise ValueError('final_window_s: must be > 0')
+    end = float(t[-1]) if end_time_s is None else float(end_time_s)
+    results: list[EventMetric] = []
+    for index, event in enumerate(events):
+        window_end = events[index + 1].t_s if index + 1 < len(events) else end
+        in_window = (t >= event.t_s - 1e-12) & (t < window_end - 1e-12)
+        if not np.any(in_window):
+            continue
+        t_win = t[in_window]
+        s_win = signal[in_window]
+        tail = t_win >= window_end - final_window_s - 1e-12
+        p_final = float(np.mean(s_win[tail]))
+        scale = abs(p_final)
+        if scale <= 0.0:
+            overshoot = float('inf')
+            settling = float(t_win[-1] - event.t_s)
+        else:
+            deviation = np.abs(s_win - p_final)
+            overshoot = float(np.max(deviation) / scale * 100.0)
+            outside = np.nonzero(deviation > band * scale)[0]
+            if outside.size == 0:
+                settling = 0.0
+            else:
+                last = int(outside[-1])
+                settling = float(t_win[min(last + 1, t_win.size - 1)] - event.t_s)
+        results.append(EventMetric(
+            name=event.name, t_s=event.t_s, signal=signal_name, overshoot_pct=overshoot,
+            settling_time_s=settling, p_final_pa=p_final, window_end_s=window_end))
+    return results

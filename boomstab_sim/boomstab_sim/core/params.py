@@ -1,0 +1,265 @@
+"""Plant parameters: the frozen dataclass, its loader, and its packing into the numeric array.
+
+Every field is SI. Pressures whose name ends in ``_abs_pa`` are absolute; settings (cracking,
+compensator, relief, hysteresis) are pressure *differences* (gauge) and end in ``_pa``. The
+shipped values, each with its unit and source, are in ``boomstab_sim/config/plant_node.yaml``;
+the defaults below are the same values so that a parameter file may override only a few.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from boomstab_middleware.paramfile import dataclass_from_parameters, load_ros_parameters
+from boomstab_sim.core import model as m
+
+__all__ = [
+    'NODE_NAME',
+    'NoiseParams',
+    'PlantParams',
+    'config_path',
+    'default_plant_param_path',
+    'load_plant_params',
+    'pack_params',
+]
+
+NODE_NAME = 'plant_node'
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlantParams:
+    """Physical parameters of the seed's rig (Figure 1, Table 2) and the integrator settings."""
+
+    # --- supply: pump, relief, tank (seed Figure 1 items 2-4, Table 2)
+    pump_flow_m3s: float = 4.5e-4  # m^3/s, 27 l/min, seed Table 2
+    relief_setting_pa: float = 150e5  # Pa gauge, main relief 150 bar, seed Table 2
+    relief_override_pa: float = 5e5  # Pa, full pump flow 5 bar above cracking (reasoning)
+    pump_line_volume_m3: float = 2.0e-4  # m^3, pump-to-valve hose and galleries (reasoning)
+    atmospheric_pressure_abs_pa: float = 101325.0  # Pa absolute, standard atmosphere
+    tank_pressure_abs_pa: float = 101325.0  # Pa absolute, vented reservoir (reasoning)
+    # --- pressure-compensated proportional valve (Eqs. 1-3, 16)
+    compensator_dp_pa: float = 10e5  # Pa, P_PC of Eq. 1 (typical 8-15 bar, reasoning)
+    valve_max_flow_m3s: float = 1.9e-4  # m^3/s at 100 % opening, sized below the 12.7 l/min
+    # that 325 mm in 3 s allows (feasibility notes; calibration)
+    meter_out_gain_ratio: float = 1.0  # meter-out flow gain / meter-in flow gain (same spool)
+    spool_wn_rad_s: float = 389.0  # rad/s, Eq. 3 natural frequency (calibration, >= 150)
+    spool_zeta: float = 0.7  # Eq. 3 damping ratio (typical datasheet value)
+    spool_full_stroke_time_s: float = 0.0169  # s, slew limit 0->100 % (calibration)
+    spool_rate_gain_1_s: float = 5000.0  # 1/s, small-signal gain of the slew limiter (reasoning)
+    orifice_linear_dp_pa: float = 1e4  # Pa, below this an orifice turns laminar (regularisation)
+    # --- lines, work ports, one-way valves (Eqs. 19-20)
+    work_port_volume_m3: float = 2.0e-4  # m^3, valve-to-counterbalance hose (reasoning)
+    line_resistance_extend_pa_s_m3: float = 5e9  # Pa s/m^3, R1 + R_trans(e) of Eq. 20
+    line_resistance_retract_pa_s_m3: float = 5e9  # Pa s/m^3, R2 + R_trans(r) of Eq. 22
+    check_flow_gain: float = 7.5e-7  # m^3/s/sqrt(Pa), check valve fully open (2 bar at 20 l/min)
+    # --- dual counterbalance valve (Eqs. 4-10, 14-15, Table 2)
+    cbv_pilot_ratio: float = 3.0  # alpha, seed Table 2
+    cbv_flow_gain: float = 3.3e-7  # m^3/s/sqrt(Pa), fully open (10 bar at 20 l/min)
+    cbv_piston_crack_pa: float = 205e5  # Pa, piston-side cracking (calibration; <= 280 bar)
+    cbv_piston_span_pa: float = 30e5  # Pa, full-open minus cracking (calibration)
+    cbv_rod_crack_pa: float = 23e5  # Pa, rod-side cracking (feasibility notes)
+    cbv_rod_span_pa: float = 30e5  # Pa, full-open minus cracking (calibration)
+    cbv_time_constant_s: float = 2.6e-3  # s, counterbalance spool lag (calibration)
+    cbv_hysteresis_pa: float = 3e5  # Pa, width of the pilot hysteresis band (calibration)
+    # --- cylinder (Table 2, Eqs. 11-13, 30-31)
+    bore_diameter_m: float = 0.050  # m, D1, seed Table 2
+    rod_diameter_m: float = 0.025  # m, D2, seed Table 2
+    stroke_m: float = 0.325  # m, seed Table 2
+    piston_dead_volume_m3: float = 5e-5  # m^3, V1min of Eq. 30 incl. CBV block (reasoning)
+    rod_dead_volume_m3: float = 5e-5  # m^3, V2 at full extension, Eq. 31 (reasoning)
+    bulk_modulus_pa: float = 1.34e9  # Pa, effective incl. hose compliance (calibration)
+    cavitation_pressure_abs_pa: float = 2e4  # Pa abs, air-release floor (reasoning)
+    cavitation_knee_pa: float = 5e4  # Pa, bulk modulus falls to 63 % this far above the floor
+    cavitation_time_constant_s: float = 1e-3  # s, restoring time below the floor (regularisation)
+    internal_leakage_m3_s_pa: float = 0.0  # m^3/(s Pa), Q_iL of Eq. 12, neglected (seed)
+    # --- boom: equivalent inertia, gravity, friction, end stops (Eq. 11)
+    mass_eff_kg: float = 1123.0  # kg, m_eff at mid-stroke (calibration)
+    mass_position_slope: float = 0.0  # fraction of m_eff per stroke, m_eff(x) (reasoning)
+    gravity_force_n: float = 14500.0  # N, F_L, load opposing extension (calibration)
+    coulomb_friction_n: float = 50.0  # N (feasibility notes)
+    static_friction_n: float = 80.0  # N, Stribeck peak (reasoning)
+    stribeck_velocity_m_s: float = 5e-3  # m/s (reasoning)
+    viscous_friction_n_s_m: float = 2000.0  # N s/m (calibration)
+    friction_smoothing_velocity_m_s: float = 1e-3  # m/s, tanh regularisation of sign(v)
+    end_stop_stiffness_n_m: float = 1e8  # N/m, steel stop (reasoning)
+    end_stop_damping_n_s_m: float = 1e5  # N s/m (reasoning)
+    # --- initial state
+    initial_position_m: float = 0.010  # m, close to fully retracted (seed Section 4.2)
+    initial_rod_pressure_abs_pa: float = 3e5  # Pa abs, trapped rod-side pressure (reasoning)
+    # --- integrator
+    integrator_substeps: int = 10  # ROS2 sub-steps per control period (convergence test)
+    integrator_jacobian_interval: int = 5  # sub-steps between Jacobian updates (speed)
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if field.name in ('integrator_substeps', 'integrator_jacobian_interval'):
+                if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= 1000:
+                    raise ValueError(f'{field.name}: must be an integer in [1, 1000]')
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f'{field.name}: must be a number')
+            if not math.isfinite(value):
+                raise ValueError(f'{field.name}: must be finite, got {value!r}')
+            may_be_zero = field.name in _MAY_BE_ZERO
+            if value < 0 or (value == 0 and not may_be_zero):
+                raise ValueError(f'{field.name}: must be {">= 0" if may_be_zero else "> 0"}')
+        if self.rod_diameter_m >= self.bore_diameter_m:
+            raise ValueError('rod_diameter_m: must be smaller than bore_diameter_m')
+        if self.spool_wn_rad_s < 150.0:
+            raise ValueError(
+                'spool_wn_rad_s: must be >= 150 rad/s (valve with electrical position feedback)')
+        if self.static_friction_n < self.coulomb_friction_n:
+            raise ValueError('static_friction_n: must be >= coulomb_friction_n')
+        if self.cbv_piston_crack_pa + self.cbv_piston_span_pa > 280e5 * 1.5:
+            raise ValueError('cbv_piston_crack_pa: full-open pressure above 1.5 x P_max (280 bar)')
+        if not 0.0 <= self.initial_position_m <= self.stroke_m:
+            raise ValueError('initial_position_m: must lie within [0, stroke_m]')
+        if abs(self.mass_position_slope) >= 1.0:
+            raise ValueError('mass_position_slope: must lie in (-1, 1)')
+        if self.cavitation_pressure_abs_pa >= self.atmospheric_pressure_abs_pa:
+            raise ValueError('cavitation_pressure_abs_pa: must be below atmospheric pressure')
+
+    @property
+    def piston_area_m2(self) -> float:
+        """A1, piston-side area (m^2)."""
+        return math.pi / 4.0 * self.bore_diameter_m**2
+
+    @property
+    def rod_side_area_m2(self) -> float:
+        """A2, annulus area (m^2)."""
+        return math.pi / 4.0 * (self.bore_diameter_m**2 - self.rod_diameter_m**2)
+
+
+_MAY_BE_ZERO = frozenset({
+    'internal_leakage_m3_s_pa', 'mass_position_slope', 'coulomb_friction_n',
+    'static_friction_n', 'viscous_friction_n_s_m', 'initial_position_m',
+})
+
+
+@dataclass(frozen=True, kw_only=True)
+class NoiseParams:
+    """Work-port pressure transducer model (seed Figure 1 items 8.1, 8.2)."""
+
+    pressure_std_pa: float = 0.0  # Pa, white noise standard deviation per sample
+    filter_time_constant_s: float = 0.0  # s, first-order transducer lag (0 = none)
+
+    def __post_init__(self) -> None:
+        for name in ('pressure_std_pa', 'filter_time_constant_s'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f'{name}: must be a number')
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f'{name}: must be finite and >= 0')
+
+
+def config_path(*parts: str) -> Path:
+    """A path below ``boomstab_sim/config`` (source tree, else the installed share folder)."""
+    candidate = Path(__file__).resolve().parents[2].joinpath('config', *parts)
+    if candidate.exists():
+        return candidate
+    try:
+        from ament_index_python.packages import (  # type: ignore[import-not-found]  # noqa: PLC0415
+            get_package_share_directory,
+        )
+    except ImportError:
+        return candidate
+    return Path(get_package_share_directory('boomstab_sim')).joinpath('config', *parts)
+
+
+def default_plant_param_path() -> Path:
+    """The shipped ``boomstab_sim/config/plant_node.yaml``."""
+    return config_path('plant_node.yaml')
+
+
+def load_plant_params(
+    path: str | Path | None = None,
+    *,
+    overrides: dict[str, Any] | None = None,
+    override_source: str | Path | None = None,
+) -> PlantParams:
+    """Load :class:`PlantParams` from a ROS parameter file (node ``plant_node``).
+
+    Args:
+        path: Parameter file; the shipped one when None.
+        overrides: Flat ``name -> value`` applied on top (e.g. a scenario's plant_overrides).
+        override_source: File the overrides came from, for error messages.
+
+    Raises:
+        ConfigError: Unreadable file, unknown key, wrong type or value out of range.
+    """
+    file_path = Path(path) if path is not None else default_plant_param_path()
+    base = dataclass_from_parameters(
+        PlantParams, load_ros_parameters(file_path, NODE_NAME), path=file_path)
+    if overrides:
+        base = dataclass_from_parameters(
+            PlantParams, overrides, path=override_source or file_path, base=base)
+    return base
+
+
+def pack_params(params: PlantParams, *, mass_scale: float = 1.0) -> npt.NDArray[np.float64]:
+    """The numeric parameter array the right-hand side :func:`model.plant_rhs` reads.
+
+    Args:
+        params: Physical parameters.
+        mass_scale: Multiplies the equivalent inertia and the gravity load.
+    """
+    if not math.isfinite(mass_scale) or mass_scale <= 0:
+        raise ValueError(f'mass_scale: must be finite and > 0, got {mass_scale!r}')
+    k_q = params.valve_max_flow_m3s / math.sqrt(params.compensator_dp_pa)  # Eq. 2
+    p_atm = params.atmospheric_pressure_abs_pa
+    arr = np.zeros(m.N_PARAMS, dtype=np.float64)
+    arr[m.P_PUMP_FLOW] = params.pump_flow_m3s
+    arr[m.P_RELIEF_ABS] = p_atm + params.relief_setting_pa
+    arr[m.P_RELIEF_GAIN] = params.pump_flow_m3s / params.relief_override_pa
+    arr[m.P_V_PUMP] = params.pump_line_volume_m3
+    arr[m.P_ATM] = p_atm
+    arr[m.P_TANK] = params.tank_pressure_abs_pa
+    arr[m.P_PC] = params.compensator_dp_pa
+    arr[m.P_KQ] = k_q
+    arr[m.P_KOUT] = k_q * params.meter_out_gain_ratio
+    arr[m.P_SPOOL_WN] = params.spool_wn_rad_s
+    arr[m.P_SPOOL_ZETA] = params.spool_zeta
+    arr[m.P_SPOOL_RATE] = 1.0 / params.spool_full_stroke_time_s
+    arr[m.P_SPOOL_RATE_GAIN] = params.spool_rate_gain_1_s
+    arr[m.P_DP_LIN] = params.orifice_linear_dp_pa
+    arr[m.P_V_WORK] = params.work_port_volume_m3
+    arr[m.P_R_EXT] = params.line_resistance_extend_pa_s_m3
+    arr[m.P_R_RET] = params.line_resistance_retract_pa_s_m3
+    arr[m.P_K_CHECK] = params.check_flow_gain
+    arr[m.P_ALPHA] = params.cbv_pilot_ratio
+    arr[m.P_K_CBV] = params.cbv_flow_gain
+    arr[m.P_CBV1_CRACK] = params.cbv_piston_crack_pa
+    arr[m.P_CBV1_SPAN] = params.cbv_piston_span_pa
+    arr[m.P_CBV2_CRACK] = params.cbv_rod_crack_pa
+    arr[m.P_CBV2_SPAN] = params.cbv_rod_span_pa
+    arr[m.P_CBV_TAU] = params.cbv_time_constant_s
+    arr[m.P_CBV_HYST] = params.cbv_hysteresis_pa
+    arr[m.P_A1] = params.piston_area_m2
+    arr[m.P_A2] = params.rod_side_area_m2
+    arr[m.P_STROKE] = params.stroke_m
+    arr[m.P_V1_DEAD] = params.piston_dead_volume_m3
+    arr[m.P_V2_DEAD] = params.rod_dead_volume_m3
+    arr[m.P_BETA] = params.bulk_modulus_pa
+    arr[m.P_CAV] = params.cavitation_pressure_abs_pa
+    arr[m.P_CAV_KNEE] = params.cavitation_knee_pa
+    arr[m.P_CAV_TAU] = params.cavitation_time_constant_s
+    arr[m.P_LEAK] = params.internal_leakage_m3_s_pa
+    arr[m.P_MASS] = params.mass_eff_kg * mass_scale
+    arr[m.P_MASS_SLOPE] = params.mass_position_slope
+    arr[m.P_GRAVITY] = params.gravity_force_n * mass_scale
+    arr[m.P_F_COULOMB] = params.coulomb_friction_n
+    arr[m.P_F_STATIC] = params.static_friction_n
+    arr[m.P_V_STRIBECK] = params.stribeck_velocity_m_s
+    arr[m.P_VISCOUS] = params.viscous_friction_n_s_m
+    arr[m.P_V_SMOOTH] = params.friction_smoothing_velocity_m_s
+    arr[m.P_STOP_K] = params.end_stop_stiffness_n_m
+    arr[m.P_STOP_C] = params.end_stop_damping_n_s_m
+    return arr

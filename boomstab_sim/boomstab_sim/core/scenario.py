@@ -1,0 +1,184 @@
+"""Scenario files: one experiment (the operator's command profile, load, noise, overrides).
+
+A scenario YAML file is a plain mapping::
+
+    name: paper
+    duration_s: 15.0
+    command: [{t: 0.0, u: 0.0}, {t: 2.0, u: 1.0}, ...]   # u in [-1, 1], held until the next t
+    mass_scale: 1.0            # optional, multiplies the equivalent inertia and gravity load
+    noise: {pressure_std_pa: 0.0, filter_time_constant_s: 0.0}   # optional
+    seed: 0                    # optional, seeds the sensor noise
+    plant_overrides: {}        # optional, PlantParams fields replacing the parameter file's
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from boomstab_middleware.paramfile import ConfigError, dataclass_from_parameters, read_yaml
+from boomstab_sim.core.params import NoiseParams, PlantParams, config_path
+
+__all__ = [
+    'CommandStep',
+    'Scenario',
+    'load_scenario',
+    'paper_scenario_path',
+    'scenario_dir',
+]
+
+_KEYS = frozenset({'name', 'duration_s', 'command', 'mass_scale', 'noise', 'seed',
+                   'plant_overrides'})
+
+
+@dataclass(frozen=True, kw_only=True)
+class CommandStep:
+    """From time ``t`` (s) on, the operator command is ``u`` (fraction of full scale)."""
+
+    t: float
+    u: float
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.t) or self.t < 0:
+            raise ValueError('t: must be finite and >= 0')
+        if not math.isfinite(self.u) or not -1.0 <= self.u <= 1.0:
+            raise ValueError(f'u: must lie in [-1, 1], got {self.u!r}')
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """One experiment."""
+
+    name: str
+    duration_s: float
+    command: tuple[CommandStep, ...]
+    mass_scale: float = 1.0
+    noise: NoiseParams | None = None
+    seed: int = 0
+    plant_overrides: dict[str, Any] = field(default_factory=dict)
+    source: str | None = None  # file it was loaded from, for error messages
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            raise ValueError('name: must not be empty')
+        if not math.isfinite(self.duration_s) or self.duration_s <= 0:
+            raise ValueError('duration_s: must be finite and > 0')
+        if not self.command:
+            raise ValueError('command: needs at least one step')
+        times = [step.t for step in self.command]
+        if any(b <= a for a, b in itertools.pairwise(times)):
+            raise ValueError('command: step times must be strictly increasing')
+        if not math.isfinite(self.mass_scale) or not 0.1 <= self.mass_scale <= 10.0:
+            raise ValueError('mass_scale: must lie in [0.1, 10]')
+        if self.seed < 0:
+            raise ValueError('seed: must be >= 0')
+
+    def operator_command(self, t: float) -> float:
+        """The operator's command at time t (0 before the first step)."""
+        value = 0.0
+        for step in self.command:
+            if step.t <= t + 1e-12:
+                value = step.u
+            else:
+                break
+        return value
+
+    def plant_params(self, base: PlantParams) -> PlantParams:
+        """``base`` with this scenario's plant overrides applied.
+
+        Raises:
+            ConfigError: An override names an unknown field or has a bad value.
+        """
+        if not self.plant_overrides:
+            return base
+        return dataclass_from_parameters(
+            PlantParams, self.plant_overrides, path=self.source, base=base)
+
+
+def scenario_dir() -> Path:
+    """Folder of the shipped scenarios (source tree or install share)."""
+    return config_path('scenarios')
+
+
+def paper_scenario_path() -> Path:
+    """The seed's Figure 14 profile, ``config/scenarios/paper.yaml``."""
+    return scenario_dir() / 'paper.yaml'
+
+
+def _number(path: Path, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(path, key, f'expected a number, got {value!r}')
+    if not math.isfinite(float(value)):
+        raise ConfigError(path, key, f'expected a finite number, got {value!r}')
+    return float(value)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises:
+        ConfigError: Unreadable or malformed file, unknown key, wrong type, value out of range
+            (including a command outside [-1, 1]) or a bad plant override.
+    """
+    path = Path(path)
+    document = read_yaml(path)
+    if not isinstance(document, dict):
+        raise ConfigError(path, None, 'a scenario must be a mapping')
+    for key in document:
+        if key not in _KEYS:
+            raise ConfigError(path, str(key), f'unknown key (known: {", ".join(sorted(_KEYS))})')
+    for key in ('name', 'duration_s', 'command'):
+        if key not in document:
+            raise ConfigError(path, key, 'missing')
+    name = document['name']
+    if not isinstance(name, str):
+        raise ConfigError(path, 'name', f'expected a string, got {name!r}')
+    duration = _number(path, 'duration_s', document['duration_s'])
+    raw_command = document['command']
+    if not isinstance(raw_command, list):
+        raise ConfigError(path, 'command', 'expected a list of {t, u} mappings')
+    steps = []
+    for index, item in enumerate(raw_command):
+        key = f'command[{index}]'
+        if not isinstance(item, dict) or set(item) != {'t', 'u'}:
+            raise ConfigError(path, key, f'expected a mapping with exactly t and u, got {item!r}')
+        try:
+            steps.append(CommandStep(t=_number(path, f'{key}.t', item['t']),
+                                     u=_number(path, f'{key}.u', item['u'])))
+        except ValueError as exc:
+            if isinstance(exc, ConfigError):
+                raise
+            field_name, _, message = str(exc).partition(':')
+            raise ConfigError(path, f'{key}.{field_name}', message.strip()) from exc
+    mass_scale = _number(path, 'mass_scale', document.get('mass_scale', 1.0))
+    seed = document.get('seed', 0)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ConfigError(path, 'seed', f'expected an integer, got {seed!r}')
+    noise: NoiseParams | None = None
+    raw_noise = document.get('noise')
+    if raw_noise is not None:
+        if not isinstance(raw_noise, dict):
+            raise ConfigError(path, 'noise', 'expected a mapping')
+        try:
+            noise = dataclass_from_parameters(NoiseParams, raw_noise, path=path)
+        except ConfigError as exc:
+            raise ConfigError(path, f'noise.{exc.key}' if exc.key else 'noise',
+                              exc.message) from exc
+    overrides = document.get('plant_overrides') or {}
+    if not isinstance(overrides, dict):
+        raise ConfigError(path, 'plant_overrides', 'expected a mapping')
+    try:
+        dataclass_from_parameters(PlantParams, overrides, path=path)
+    except ConfigError as exc:
+        raise ConfigError(path, f'plant_overrides.{exc.key}' if exc.key else 'plant_overrides',
+                          exc.message) from exc
+    try:
+        return Scenario(name=name, duration_s=duration, command=tuple(steps),
+                        mass_scale=mass_scale, noise=noise, seed=seed,
+                        plant_overrides=dict(overrides), source=str(path))
+    except ValueError as exc:
+        field_name, _, message = str(exc).partition(':')
+        raise ConfigError(path, field_name.strip(), message.strip()) from exc

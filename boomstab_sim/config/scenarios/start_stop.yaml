@@ -1,0 +1,18 @@
+# Repeated start-stop: three short full-speed extensions, then three short retractions,
+# 1 s apart (an operator inching the boom).
+name: start_stop
+duration_s: 14.0  # s
+command:
+  - {t: 0.0, u: 0.0}
+  - {t: 1.0, u: 1.0}
+  - {t: 1.5, u: 0.0}
+  - {t: 2.5, u: 1.0}
+  - {t: 3.0, u: 0.0}
+  - {t: 4.0, u: 1.0}
+  - {t: 4.5, u: 0.0}
+  - {t: 6.5, u: -1.0}
+  - {t: 7.0, u: 0.0}
+  - {t: 8.5, u: -1.0}
+  - {t: 9.0, u: 0.0}
+  - {t: 10.5, u: -1.0}
+  - {t: 11.0, u: 0.0}
