@@ -1,0 +1,318 @@
+"""The estimator of Section 4: chamber pressures, position and x_error from work-port pressures.
+
+One call of :meth:`Estimator.update` per control period, with the time passed in. Inputs are
+ONLY the two work-port pressures, the operator command and the valve command actually sent.
+Order of one step:
+
+1. Reject the sample if any input is non-finite, a port pressure lies outside
+   ``[p_work_valid_min_abs_pa, p_work_valid_max_abs_pa]`` or time runs backwards: hold the last
+   good state, count it, and report ``degraded`` after ``degraded_after_samples`` in a row.
+2. Optional first-order low-pass of the port pressures; the mode logic (:mod:`.modes`).
+3. Spool of the valve from ``u_valve`` and the valve's line flows (:mod:`.valve`, Eqs. 1-3, 16);
+   a second, nominal spool from ``u_operator`` drives ``x_ideal`` (Eqs. 35-36).
+4. Position from the chamber whose pressure comes from its work port (:mod:`.position`,
+   Eqs. 32-34): the fed chamber in motion, the open side at a stop; frozen at REST.
+5. Chamber pressures (:mod:`.chamber`): work-port side algebraic (Eqs. 20, 22, 25-27), the
+   other side by the implicit build-up step (Eqs. 21, 23, 24) with the new position.
+6. ``x_error = x_ideal - x_hat`` (Eq. 37), high-passed, differentiated, normalised
+   (:mod:`.oscillation`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from dataclasses import dataclass
+
+from boomstab_estimator.core.chamber import (
+    BumplessSource,
+    ChamberSource,
+    ValveBlock,
+    build_up_step,
+    chamber_sources,
+    fed_chamber_pressure,
+)
+from boomstab_estimator.core.modes import EstimatorMode, ModeTracker, ModeTrackerSettings
+from boomstab_estimator.core.oscillation import ErrorFilter, ideal_velocity, normalise
+from boomstab_estimator.core.params import EstimatorParams
+from boomstab_estimator.core.position import (
+    chamber_volumes,
+    clamp_to_stroke,
+    position_increment,
+)
+from boomstab_estimator.core.valve import SpoolModel, valve_flows
+
+__all__ = ['Estimate', 'Estimator', 'EstimatorMode']
+
+_LOG = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Estimate:
+    """One estimator output (interfaces.md); SI units, pressures absolute."""
+
+    t: float  # s
+    mode: EstimatorMode
+    p_chamber_piston: float  # Pa abs, P1 hat
+    p_chamber_rod: float  # Pa abs, P2 hat
+    x_hat: float  # m, 0 = fully retracted
+    v_hat: float  # m/s (Eq. 34)
+    x_ideal: float  # m (Eq. 35)
+    x_error: float  # m, high-passed x_ideal - x_hat (Eq. 37)
+    dx_error: float  # m/s, time derivative of x_error
+    x_error_norm: float  # in [-1, 1]
+    dx_error_norm: float  # in [-1, 1]
+    degraded: bool
+    rejected_samples: int
+
+
+def _low_pass(value: float, target: float, cutoff_rad_s: float, dt: float) -> float:
+    if cutoff_rad_s <= 0.0:
+        return target
+    return target + (value - target) * math.exp(-cutoff_rad_s * dt)
+
+
+class Estimator:
+    """Section 4 estimator; see the module docstring for one step."""
+
+    def __init__(self, params: EstimatorParams) -> None:
+        self.params = params
+        p = params
+        self._modes = ModeTracker(ModeTrackerSettings(
+            command_deadband=p.command_deadband,
+            rest_settle_time_s=p.rest_settle_time_s,
+            rest_steady_band_pa=p.rest_steady_band_pa,
+            rest_fast_filter_rad_s=p.rest_fast_filter_rad_s,
+            rest_slow_filter_rad_s=p.rest_slow_filter_rad_s))
+        spool = {'wn_rad_s': p.spool_wn_rad_s, 'zeta': p.spool_zeta,
+                 'full_stroke_time_s': p.spool_full_stroke_time_s}
+        self._spool = SpoolModel(**spool)
+        self._spool_ideal = SpoolModel(**spool)
+        self._filter = ErrorFilter(highpass_cutoff_rad_s=p.highpass_cutoff_rad_s,
+                                   highpass_order=p.highpass_order,
+                                   derivative_cutoff_rad_s=p.derivative_cutoff_rad_s)
+        self._block_piston = ValveBlock(
+            check_flow_gain=p.check_flow_gain, cbv_flow_gain=p.cbv_flow_gain,
+            cbv_crack_pa=p.cbv_piston_crack_pa, cbv_span_pa=p.cbv_piston_span_pa,
+            pilot_ratio=p.cbv_pilot_ratio, line_resistance=p.r_trans_extend_pa_s_m3,
+            atmospheric_pa=p.atmospheric_pressure_abs_pa)
+        self._block_rod = ValveBlock(
+            check_flow_gain=p.check_flow_gain, cbv_flow_gain=p.cbv_flow_gain,
+            cbv_crack_pa=p.cbv_rod_crack_pa, cbv_span_pa=p.cbv_rod_span_pa,
+            pilot_ratio=p.cbv_pilot_ratio, line_resistance=p.r_trans_retract_pa_s_m3,
+            atmospheric_pa=p.atmospheric_pressure_abs_pa)
+        self._blend_piston = BumplessSource(p.switch_blend_time_s)
+        self._blend_rod = BumplessSource(p.switch_blend_time_s)
+        self._retraction_sources = (ChamberSource(p.stop_after_retraction_piston_source),
+                                    ChamberSource(p.stop_after_retraction_rod_source))
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget everything: the next accepted sample initialises the estimator again."""
+        p = self.params
+        self._initialised = False
+        self._t = 0.0
+        self._modes.reset()
+        self._spool.reset()
+        self._spool_ideal.reset()
+        self._filter.reset()
+        self._blend_piston.reset()
+        self._blend_rod.reset()
+        self._p_work_extend = p.atmospheric_pressure_abs_pa
+        self._p_work_retract = p.atmospheric_pressure_abs_pa
+        self._q_extend = 0.0
+        self._q_retract = 0.0
+        self._v_ideal = 0.0
+        self._fed_piston = p.atmospheric_pressure_abs_pa
+        self._fed_rod = p.atmospheric_pressure_abs_pa
+        self._p_piston = p.initial_p_chamber_piston_abs_pa
+        self._p_rod = p.atmospheric_pressure_abs_pa
+        self._sources = (ChamberSource.BUILD_UP, ChamberSource.WORK_PORT)
+        self._x_hat = p.initial_position_m
+        self._x_ideal = p.initial_position_m
+        self._v_hat = 0.0
+        self._rejected = 0
+        self._consecutive_bad = 0
+        self._last: Estimate | None = None
+
+    @property
+    def mode(self) -> EstimatorMode:
+        """Current mode."""
+        return self._modes.mode
+
+    # ------------------------------------------------------------------ input checks
+    def _sample_ok(self, t: float, p_work_extend: float, p_work_retract: float,
+                   u_operator: float, u_valve: float) -> str | None:
+        values = (t, p_work_extend, p_work_retract, u_operator, u_valve)
+        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
+            return 'non-finite input'
+        low, high = self.params.p_work_valid_min_abs_pa, self.params.p_work_valid_max_abs_pa
+        if not (low <= p_work_extend <= high and low <= p_work_retract <= high):
+            return 'work-port pressure out of range'
+        if self._initialised and t < self._t:
+            return 'time ran backwards'
+        return None
+
+    def _reject(self, t: float, reason: str) -> Estimate:
+        self._rejected += 1
+        self._consecutive_bad += 1
+        degraded = self._consecutive_bad >= self.params.degraded_after_samples
+        if self._consecutive_bad == self.params.degraded_after_samples:
+            _LOG.warning('estimator degraded: %d consecutive rejected samples (%s)',
+                         self._consecutive_bad, reason)
+        t_out = t if isinstance(t, (int, float)) and math.isfinite(t) else self._t
+        base = self._last if self._last is not None else self._held_estimate()
+        return dataclasses.replace(base, t=float(t_out), degraded=degraded,
+                                   rejected_samples=self._rejected)
+
+    def _held_estimate(self) -> Estimate:
+        return Estimate(
+            t=self._t, mode=self._modes.mode, p_chamber_piston=self._p_piston,
+            p_chamber_rod=self._p_rod, x_hat=self._x_hat, v_hat=self._v_hat,
+            x_ideal=self._x_ideal, x_error=0.0, dx_error=0.0, x_error_norm=0.0,
+            dx_error_norm=0.0, degraded=False, rejected_samples=self._rejected)
+
+    def _initialise(self, t: float, p_work_extend: float, p_work_retract: float) -> None:
+        p = self.params
+        self._t = t
+        self._p_work_extend = p_work_extend
+        self._p_work_retract = p_work_retract
+        self._fed_piston = p_work_extend
+        self._fed_rod = p_work_retract
+        if p.initial_pressure_source == 'parameter':
+            # The load holds the piston side closed; a higher port pressure opens the check.
+            self._p_piston = max(p.initial_p_chamber_piston_abs_pa, p_work_extend)
+        else:
+            self._p_piston = p_work_extend
+        self._p_rod = p_work_retract
+        self._initialised = True
+
+    # ------------------------------------------------------------------ one step
+    def update(self, t: float, p_work_extend: float, p_work_retract: float,
+               u_operator: float, u_valve: float) -> Estimate:
+        """Process one sample.
+
+        Args:
+            t: Sample time (s).
+            p_work_extend: Measured P_we (Pa abs).
+            p_work_retract: Measured P_wr (Pa abs).
+            u_operator: Operator command U_cmd, fraction of full scale (clipped to [-1, 1]).
+            u_valve: Valve command actually sent, fraction (clipped to [-1, 1]).
+
+        Returns:
+            The estimate at ``t``; on a rejected sample the last good one, re-stamped.
+        """
+        reason = self._sample_ok(t, p_work_extend, p_work_retract, u_operator, u_valve)
+        if reason is not None:
+            return self._reject(t, reason)
+        self._consecutive_bad = 0
+        p = self.params
+        t = float(t)
+        u_operator = min(max(float(u_operator), -1.0), 1.0)
+        u_valve = min(max(float(u_valve), -1.0), 1.0)
+        if not self._initialised:
+            self._initialise(t, float(p_work_extend), float(p_work_retract))
+        dt = t - self._t
+
+        p_we = _low_pass(self._p_work_extend, float(p_work_extend), p.pressure_filter_rad_s, dt)
+        p_wr = _low_pass(self._p_work_retract, float(p_work_retract), p.pressure_filter_rad_s,
+                         dt)
+        mode = self._modes.update(t, u_operator, p_we, p_wr, dt)
+        sources = chamber_sources(
+            mode, self._modes.stop_mode_equations(),
+            stop_after_retraction_piston=self._retraction_sources[0],
+            stop_after_retraction_rod=self._retraction_sources[1])
+
+        # Valve flows (Eqs. 1-3, 16), trapezoidal over the step.
+        spool = self._spool.step(u_valve, dt)
+        q_extend, q_retract = valve_flows(
+            spool, p_work_extend=p_we, p_work_retract=p_wr,
+            valve_max_flow_m3s=p.valve_max_flow_m3s, compensator_dp_pa=p.compensator_dp_pa,
+            meter_out_gain_ratio=p.meter_out_gain_ratio,
+            tank_pressure_abs_pa=p.tank_pressure_abs_pa)
+        volume_extend = 0.5 * (self._q_extend + q_extend) * dt
+        volume_retract = 0.5 * (self._q_retract + q_retract) * dt
+
+        # Ideal position (Eqs. 35-36).
+        ideal_command = p.operator_to_valve_gain * u_operator
+        if p.x_ideal_through_spool:
+            ideal_command = self._spool_ideal.step(ideal_command, dt)
+        v_ideal = ideal_velocity(ideal_command, valve_max_flow_m3s=p.valve_max_flow_m3s,
+                                 piston_area_m2=p.piston_area_m2,
+                                 rod_side_area_m2=p.rod_side_area_m2)
+        x_ideal = clamp_to_stroke(self._x_ideal + 0.5 * (self._v_ideal + v_ideal) * dt, p)
+
+        # Work-port-side chamber pressures (Eqs. 20, 22; with no flow Eqs. 25-27).
+        fed_piston = fed_chamber_pressure(p_we, q_extend, p.r1_pa_s_m3, p.r_trans_extend_pa_s_m3)
+        fed_rod = fed_chamber_pressure(p_wr, q_retract, p.r2_pa_s_m3, p.r_trans_retract_pa_s_m3)
+
+        # Position from the chamber that reads its port (Eqs. 32-34).
+        x_old = self._x_hat
+        if mode == EstimatorMode.REST or dt <= 0.0:
+            x_new = x_old
+        else:
+            use_piston = sources[0] == ChamberSource.WORK_PORT and (
+                sources[1] != ChamberSource.WORK_PORT or spool >= 0.0)
+            if use_piston:
+                dx = position_increment(
+                    x_old, side='piston', valve_volume_m3=volume_extend,
+                    dp_chamber=fed_piston - self._fed_piston,
+                    dp_work=p_we - self._p_work_extend, params=p)
+            else:
+                dx = position_increment(
+                    x_old, side='rod', valve_volume_m3=volume_retract,
+                    dp_chamber=fed_rod - self._fed_rod,
+                    dp_work=p_wr - self._p_work_retract, params=p)
+            x_new = clamp_to_stroke(x_old + dx, p)
+        velocity = (x_new - x_old) / dt if dt > 0.0 else 0.0
+        v_hat = _low_pass(self._v_hat, velocity, p.velocity_filter_rad_s, dt)
+
+        # Chamber pressures (Eqs. 20-27).
+        v1, v2 = chamber_volumes(x_new, p)
+        p_piston = self._chamber(
+            t, dt, source=sources[0], previous_source=self._sources[0],
+            previous=self._p_piston, fed=fed_piston, blend=self._blend_piston,
+            volume=v1, bulk=p.bulk_modulus_piston_pa,
+            motion_inflow=-p.piston_area_m2 * velocity, block=self._block_piston,
+            p_work=p_we, p_pilot=p_wr)
+        p_rod = self._chamber(
+            t, dt, source=sources[1], previous_source=self._sources[1],
+            previous=self._p_rod, fed=fed_rod, blend=self._blend_rod,
+            volume=v2, bulk=p.bulk_modulus_rod_pa,
+            motion_inflow=p.rod_side_area_m2 * velocity, block=self._block_rod,
+            p_work=p_wr, p_pilot=p_we)
+
+        # Oscillation (Eq. 37), high-pass, derivative, normalisation.
+        x_error, dx_error = self._filter.step(x_ideal - x_new, dt)
+
+        self._t = t
+        self._p_work_extend, self._p_work_retract = p_we, p_wr
+        self._q_extend, self._q_retract = q_extend, q_retract
+        self._v_ideal = v_ideal
+        self._fed_piston, self._fed_rod = fed_piston, fed_rod
+        self._p_piston, self._p_rod = p_piston, p_rod
+        self._sources = sources
+        self._x_hat, self._x_ideal, self._v_hat = x_new, x_ideal, v_hat
+        self._last = Estimate(
+            t=t, mode=mode, p_chamber_piston=p_piston, p_chamber_rod=p_rod, x_hat=x_new,
+            v_hat=v_hat, x_ideal=x_ideal, x_error=x_error, dx_error=dx_error,
+            x_error_norm=normalise(x_error, p.x_error_min_m, p.x_error_max_m),
+            dx_error_norm=normalise(dx_error, p.dx_error_min_m_s, p.dx_error_max_m_s),
+            degraded=False, rejected_samples=self._rejected)
+        return self._last
+
+    def _chamber(self, t: float, dt: float, *, source: ChamberSource,
+                 previous_source: ChamberSource, previous: float, fed: float,
+                 blend: BumplessSource, volume: float, bulk: float, motion_inflow: float,
+                 block: ValveBlock, p_work: float, p_pilot: float) -> float:
+        floor = self.params.chamber_pressure_floor_abs_pa
+        if source == ChamberSource.WORK_PORT:
+            if previous_source != ChamberSource.WORK_PORT:
+                blend.switch(t, previous, fed)
+            return max(blend.output(t, fed), floor)
+        blend.reset()
+        return build_up_step(previous, dt, volume_m3=volume, bulk_modulus_pa=bulk,
+                             motion_inflow_m3s=motion_inflow, block=block, p_work=p_work,
+                             p_pilot=p_pilot, p_floor=floor)

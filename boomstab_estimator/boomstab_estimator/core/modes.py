@@ -1,0 +1,129 @@
+"""Operating modes of Section 4.1 with memory of the previous motion.
+
+The mode follows the operator's command ``U_cmd`` (not the corrected valve command, whose small
+corrections would otherwise flip the mode around a stop):
+
+* ``EXTENSION`` while ``U_cmd > +deadband`` (Section 4.1.1, Eqs. 19-21),
+* ``RETRACTION`` while ``U_cmd < -deadband`` (Eqs. 22-23),
+* ``STOP_AFTER_EXTENSION`` / ``STOP_AFTER_RETRACTION`` once ``|U_cmd| <= deadband``, keeping
+  which motion came last (Section 4.1.2, Eqs. 24-27),
+* ``REST`` when a stop has lasted ``rest_settle_time_s`` AND both work-port pressures are
+  steady: the envelope (peak hold decaying at the slow filter's rate) of the gap between a fast
+  and a slow first-order low-pass of each port stays within ``rest_steady_band_pa``. A
+  disturbance that makes the pressures unsteady again returns to the remembered stop mode.
+  Before any motion the estimator is in ``REST``.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+__all__ = ['EstimatorMode', 'ModeTracker', 'ModeTrackerSettings']
+
+
+class EstimatorMode(enum.IntEnum):
+    """The estimator's operating mode (interfaces.md)."""
+
+    REST = 0
+    EXTENSION = 1
+    RETRACTION = 2
+    STOP_AFTER_EXTENSION = 3
+    STOP_AFTER_RETRACTION = 4
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModeTrackerSettings:
+    """The few numbers the mode logic needs (taken from EstimatorParams)."""
+
+    command_deadband: float
+    rest_settle_time_s: float
+    rest_steady_band_pa: float
+    rest_fast_filter_rad_s: float
+    rest_slow_filter_rad_s: float
+
+
+def _low_pass_step(value: float, target: float, cutoff_rad_s: float, dt: float) -> float:
+    """Exact first-order low-pass step (stable for any dt >= 0)."""
+    return target + (value - target) * math.exp(-cutoff_rad_s * dt)
+
+
+class ModeTracker:
+    """Section 4.1 mode logic; remembers the last motion and the time of the stop."""
+
+    def __init__(self, settings: ModeTrackerSettings) -> None:
+        self._settings = settings
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to REST with no memory of a motion."""
+        self.mode = EstimatorMode.REST
+        self.last_motion: EstimatorMode | None = None
+        self._t_stop: float | None = None
+        self._fast: tuple[float, float] | None = None
+        self._slow: tuple[float, float] = (0.0, 0.0)
+        self._envelope: tuple[float, float] = (0.0, 0.0)
+
+    def steady(self) -> bool:
+        """Whether both work-port pressures are currently steady."""
+        if self._fast is None:
+            return True
+        band = self._settings.rest_steady_band_pa
+        return all(envelope <= band for envelope in self._envelope)
+
+    def update(self, t: float, u_operator: float, p_work_extend: float,
+               p_work_retract: float, dt: float) -> EstimatorMode:
+        """Advance the mode logic by one sample.
+
+        Args:
+            t: Sample time (s).
+            u_operator: Operator command U_cmd, fraction of full scale.
+            p_work_extend: P_we (Pa abs), possibly pre-filtered.
+            p_work_retract: P_wr (Pa abs), possibly pre-filtered.
+            dt: Time since the previous accepted sample (s), 0 on the first.
+        """
+        s = self._settings
+        if self._fast is None:
+            self._fast = (p_work_extend, p_work_retract)
+            self._slow = (p_work_extend, p_work_retract)
+        else:
+            self._fast = (
+                _low_pass_step(self._fast[0], p_work_extend, s.rest_fast_filter_rad_s, dt),
+                _low_pass_step(self._fast[1], p_work_retract, s.rest_fast_filter_rad_s, dt))
+            self._slow = (
+                _low_pass_step(self._slow[0], p_work_extend, s.rest_slow_filter_rad_s, dt),
+                _low_pass_step(self._slow[1], p_work_retract, s.rest_slow_filter_rad_s, dt))
+            decay = math.exp(-s.rest_slow_filter_rad_s * dt)
+            self._envelope = (
+                max(abs(self._fast[0] - self._slow[0]), self._envelope[0] * decay),
+                max(abs(self._fast[1] - self._slow[1]), self._envelope[1] * decay))
+        if u_operator > s.command_deadband:
+            self.mode = self.last_motion = EstimatorMode.EXTENSION
+            self._t_stop = None
+        elif u_operator < -s.command_deadband:
+            self.mode = self.last_motion = EstimatorMode.RETRACTION
+            self._t_stop = None
+        elif self.last_motion is None:
+            self.mode = EstimatorMode.REST
+        else:
+            if self._t_stop is None:
+                self._t_stop = t
+            stop_mode = (EstimatorMode.STOP_AFTER_EXTENSION
+                         if self.last_motion == EstimatorMode.EXTENSION
+                         else EstimatorMode.STOP_AFTER_RETRACTION)
+            settled = t - self._t_stop >= s.rest_settle_time_s
+            self.mode = EstimatorMode.REST if settled and self.steady() else stop_mode
+        return self.mode
+
+    def stop_mode_equations(self) -> EstimatorMode:
+        """Which stop mode's pressure equations apply now (REST uses the remembered one).
+
+        Before any motion the load is held by the piston-side counterbalance valve with the
+        rod side open to its port, i.e. the situation of a stop after extension.
+        """
+        if self.mode in (EstimatorMode.STOP_AFTER_EXTENSION, EstimatorMode.STOP_AFTER_RETRACTION):
+            return self.mode
+        if self.last_motion == EstimatorMode.RETRACTION:
+            return EstimatorMode.STOP_AFTER_RETRACTION
+        return EstimatorMode.STOP_AFTER_EXTENSION

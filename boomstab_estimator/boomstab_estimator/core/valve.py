@@ -1,0 +1,100 @@
+"""Valve flow from the valve command: the load-independent flow of Eqs. 1-2 and 16.
+
+With the pressure compensator holding the metering drop at ``P_PC`` (Eq. 1), the flow through
+the proportional valve is ``Q = K_Q A_DCV(U) sqrt(2 P_PC / rho)`` (Eq. 2), i.e. proportional
+to the spool opening: ``Q = Q_max * x_v`` with ``Q_max`` the flow at full opening (Eq. 16).
+The spool follows the command through the second-order lag of Eq. 3 (``omega_n``, ``zeta``
+from the datasheet) behind an optional slew-rate limit (full stroke in ``t_fs``), the way a
+proportional valve with electrical position feedback responds to a large step.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ['SpoolModel', 'valve_flows']
+
+_MAX_WN_DT_PER_SUBSTEP = 0.2  # semi-implicit Euler sub-step size (accuracy ~1 % at 0.2)
+
+
+class SpoolModel:
+    """Spool position x_v (fraction of full opening) from a command in [-1, 1] (Eq. 3)."""
+
+    def __init__(self, *, wn_rad_s: float, zeta: float, full_stroke_time_s: float) -> None:
+        """Create the model.
+
+        Args:
+            wn_rad_s: Natural frequency of Eq. 3 (rad/s); 0 makes the spool follow at once.
+            zeta: Damping ratio of Eq. 3.
+            full_stroke_time_s: Time for a full-stroke (0 -> 1) slew (s); 0 disables the limit.
+        """
+        self._wn = wn_rad_s
+        self._zeta = zeta
+        self._rate = 1.0 / full_stroke_time_s if full_stroke_time_s > 0 else math.inf
+        self.reset()
+
+    def reset(self, opening: float = 0.0) -> None:
+        """Put the spool at rest at ``opening``."""
+        self.reference = opening
+        self.position = opening
+        self.velocity = 0.0
+
+    def step(self, command: float, dt: float) -> float:
+        """Advance by ``dt`` holding ``command``; returns the new spool position."""
+        command = min(max(command, -1.0), 1.0)
+        if self._wn <= 0.0 and math.isinf(self._rate):
+            self.reference = self.position = command
+            return command
+        if dt <= 0.0:
+            return self.position
+        if self._wn <= 0.0:
+            self.reference = self._slew(command, dt)
+            self.position = self.reference
+            self.velocity = 0.0
+            return self.position
+        substeps = max(1, math.ceil(self._wn * dt / _MAX_WN_DT_PER_SUBSTEP))
+        h = dt / substeps
+        wn2 = self._wn * self._wn
+        damping = 2.0 * self._zeta * self._wn
+        for _ in range(substeps):
+            self.reference = self._slew(command, h)
+            self.velocity += h * (wn2 * (self.reference - self.position) - damping * self.velocity)
+            self.position += h * self.velocity
+        return self.position
+
+    def _slew(self, command: float, h: float) -> float:
+        if math.isinf(self._rate):
+            return command
+        max_change = self._rate * h
+        return self.reference + min(max(command - self.reference, -max_change), max_change)
+
+
+def valve_flows(
+    spool_position: float,
+    *,
+    p_work_extend: float,
+    p_work_retract: float,
+    valve_max_flow_m3s: float,
+    compensator_dp_pa: float,
+    meter_out_gain_ratio: float,
+    tank_pressure_abs_pa: float,
+) -> tuple[float, float]:
+    """Net valve flows (m^3/s) INTO the extension and retraction lines (Eqs. 2, 16).
+
+    The side the spool opens to the pump gets the load-independent ``Q_max * x_v``; the other
+    side is opened to tank through the spool's meter-out edge, an orifice with the same gain
+    scaled by ``meter_out_gain_ratio``: ``-K_out x_v sqrt(P_w - P_tank)``, where
+    ``K_out = ratio * Q_max / sqrt(P_PC)`` (Eq. 2 at the compensator drop of Eq. 1).
+
+    Returns:
+        ``(Q_extend, Q_retract)``; positive means into the line.
+    """
+    opening = min(max(spool_position, -1.0), 1.0)
+    k_out = meter_out_gain_ratio * valve_max_flow_m3s / math.sqrt(compensator_dp_pa)
+    if opening >= 0.0:
+        q_in = valve_max_flow_m3s * opening
+        q_out = k_out * opening * math.sqrt(max(p_work_retract - tank_pressure_abs_pa, 0.0))
+        return q_in, -q_out
+    q_in = valve_max_flow_m3s * -opening
+    q_out = k_out * -opening * math.sqrt(max(p_work_extend - tank_pressure_abs_pa, 0.0))
+    return -q_out, q_in
