@@ -116,9 +116,8 @@ def parse_parameter_value(text: str) -> Any:
     if value is None:
         return text
     if isinstance(value, str):
-        return _number_or_string(value)
-    if isinstance(value, list):
-        return [_number_or_string(item) if isinstance(item, str) else item for item in value]
+        quoted = text.strip()[:1] in ('"', "'")
+        return value if quoted else _number_or_string(value)
     return value
 
 
