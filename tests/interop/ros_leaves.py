@@ -107,6 +107,16 @@ def build(
     return message
 
 
+def on_the_wire(cdr: bytes) -> bytes:
+    """A CDR payload as a DDS reader receives it: zero-padded to a multiple of 4 bytes.
+
+    RTPS submessages are 4-byte aligned and carry no payload length, so the reader sees the
+    padding. Fast DDS 2.9 itself pads this way and leaves the encapsulation options at 0
+    (measured: a ValveCommand from the C++ publisher arrives as 29 + 3 bytes).
+    """
+    return bytes(cdr) + bytes(-len(cdr) % 4)
+
+
 def as_text(value: Any) -> str:
     """A leaf value as the Fast DDS publisher reads it (exact for floats: shortest repr)."""
     if isinstance(value, bool):

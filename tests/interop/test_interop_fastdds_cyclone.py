@@ -69,7 +69,8 @@ def test_cyclone_writer_to_fastdds_listener(
     received = [line.split(' ') for line in listener.starting_with('SAMPLE ')]
     assert [json.loads(values) for values, _ in received] == expected
     for (_, payload_hex), message in zip(received, messages, strict=True):
-        assert bytes.fromhex(payload_hex) == bytes(typestore.serialize_cdr(message, ROS_TYPE))
+        expected_cdr = ros_leaves.on_the_wire(typestore.serialize_cdr(message, ROS_TYPE))
+        assert bytes.fromhex(payload_hex) == expected_cdr
     # the writer was discovered under the ROS type name
     assert any(f'type={ros_leaves.dds_type_name(ROS_TYPE)}' in line
                for line in listener.starting_with('DISCOVERED WRITER'))
