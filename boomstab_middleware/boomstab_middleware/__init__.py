@@ -25,7 +25,7 @@ from boomstab_middleware.qos import (
     Reliability,
 )
 from boomstab_middleware.timeutil import set_stamp, stamp_to_nanoseconds, stamp_to_seconds
-from boomstab_middleware.waiting import wait_for_subscribers
+from boomstab_middleware.waiting import spin_until, wait_for_subscribers
 
 __all__ = [
     'CLOCK_QOS',
@@ -40,6 +40,7 @@ __all__ = [
     'message_type',
     'run_node',
     'set_stamp',
+    'spin_until',
     'stamp_to_nanoseconds',
     'stamp_to_seconds',
     'wait_for_subscribers',

@@ -68,6 +68,7 @@ from boomstab_middleware.qos import (
 )
 from boomstab_middleware.timeutil import split_nanoseconds, stamp_to_nanoseconds
 from boomstab_middleware.typestore import type_hash
+from boomstab_middleware.waiting import spin_until
 
 __all__ = [
     'DISCOVERY_TOPIC',
@@ -789,13 +790,7 @@ class DdsNode:
 
     def spin_until(self, predicate: Callable[[], bool], *, timeout_sec: float) -> bool:
         """Spin until ``predicate()`` is true; False on timeout or shutdown."""
-        deadline = time.monotonic() + timeout_sec
-        while not predicate():
-            remaining = deadline - time.monotonic()
-            if remaining <= 0 or self._shutdown:
-                return False
-            self.spin_once(min(remaining, 0.1))
-        return True
+        return spin_until(self, predicate, timeout_sec=timeout_sec)
 
     def ok(self) -> bool:
         """False once shutdown was requested."""

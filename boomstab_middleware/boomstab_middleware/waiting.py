@@ -7,10 +7,10 @@ Samples written before a reader has matched are lost (Fast DDS announces its rea
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
-__all__ = ['wait_for_subscribers']
+__all__ = ['spin_until', 'wait_for_subscribers']
 
 
 def wait_for_subscribers(
@@ -39,4 +39,19 @@ def wait_for_subscribers(
         if remaining <= 0 or not node.ok():
             return False
         node.spin_once(min(0.01, remaining))
+    return True
+
+
+def spin_until(node: Any, predicate: Callable[[], bool], *, timeout_sec: float) -> bool:
+    """Spin ``node`` until ``predicate()`` is true (e.g. "the command for step k arrived").
+
+    Returns:
+        True when the predicate held, False on timeout (wall clock) or shutdown.
+    """
+    deadline = time.monotonic() + timeout_sec
+    while not predicate():
+        remaining = deadline - time.monotonic()
+        if remaining <= 0 or not node.ok():
+            return False
+        node.spin_once(min(0.1, remaining))
     return True
