@@ -131,8 +131,9 @@ def test_backend_choice(monkeypatch: pytest.MonkeyPatch) -> None:
             backend_module.backend_name()
         backend_module.backend_name.cache_clear()
         monkeypatch.delenv('BOOMSTAB_MIDDLEWARE')
-        has_rclpy = subprocess.run(
-            [sys.executable, '-c', 'import rclpy'], capture_output=True).returncode == 0
+        probe = subprocess.run([sys.executable, '-c', 'import rclpy'], check=False,
+                               capture_output=True)
+        has_rclpy = probe.returncode == 0
         assert backend_module.backend_name() == ('rclpy' if has_rclpy else 'dds')
     finally:
         backend_module.backend_name.cache_clear()
