@@ -14,6 +14,10 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        # boomstab_msgs' definitions, read at run time by the DDS backend (found here when
+        # boomstab_msgs itself is not built, e.g. colcon build --packages-skip boomstab_msgs)
+        ('share/' + package_name + '/boomstab_msgs/msg',
+         sorted(glob('../boomstab_msgs/msg/*.msg'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

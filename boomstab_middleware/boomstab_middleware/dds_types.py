@@ -19,7 +19,8 @@ from cyclonedds.idl import types as _idl_types
 from cyclonedds.idl._main import IdlMeta as _IdlMeta
 from rosbags.interfaces import Nodetype
 
-from boomstab_middleware.typestore import get_typestore, normalize_type_name
+from boomstab_middleware.names import normalize_type_name
+from boomstab_middleware.typestore import get_typestore
 
 __all__ = ['dds_type_name', 'message_class', 'ros_type_name']
 

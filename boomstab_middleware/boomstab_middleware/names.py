@@ -15,6 +15,7 @@ __all__ = [
     'dds_topic_name',
     'expand_topic_name',
     'fully_qualified_node_name',
+    'normalize_type_name',
     'validate_namespace',
     'validate_node_name',
 ]
@@ -106,3 +107,19 @@ def dds_topic_name(fully_qualified: str) -> str:
     if not fully_qualified.startswith('/'):
         raise RosNameError(f"topic name '{fully_qualified}': must be fully qualified")
     return ROS_TOPIC_PREFIX + fully_qualified
+
+
+def normalize_type_name(name: str) -> str:
+    """Return the full ROS 2 interface name ``pkg/msg/Name``.
+
+    Accepts ``pkg/msg/Name``, ``pkg/Name`` and ``pkg.msg.Name``.
+
+    Raises:
+        ValueError: The name has not one of those shapes.
+    """
+    parts = name.replace('.', '/').split('/')
+    if len(parts) == 2:
+        parts = [parts[0], 'msg', parts[1]]
+    if len(parts) != 3 or parts[1] != 'msg' or not all(parts):
+        raise ValueError(f"message type '{name}': expected 'package/msg/Name'")
+    return '/'.join(parts)

@@ -20,8 +20,8 @@ import rclpy.node
 from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-not-found]
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from boomstab_middleware.names import normalize_type_name
 from boomstab_middleware.qos import Durability, History, QosProfile, Reliability, as_qos_profile
-from boomstab_middleware.typestore import normalize_type_name
 
 __all__ = ['RclpyNode', 'message_type', 'run']
 

@@ -9,7 +9,10 @@ Where ``boomstab_msgs/msg`` is looked for, first match wins:
 1. every folder in ``$BOOMSTAB_MSGS_PATH`` (``os.pathsep``-separated);
 2. ``<prefix>/share/boomstab_msgs/msg`` for each prefix in ``$AMENT_PREFIX_PATH``
    (a sourced colcon install), then ``sys.prefix``;
-3. ``boomstab_msgs/msg`` in this file's ancestors (the source tree, editable installs).
+3. in this file's ancestors: ``boomstab_msgs/msg`` (the source tree, editable installs),
+   ``share/boomstab_msgs/msg`` and ``share/boomstab_middleware/boomstab_msgs/msg`` (an
+   installed boomstab_middleware, whose setup.py copies the .msg files there when built
+   from the repository).
 """
 
 from __future__ import annotations
@@ -23,11 +26,12 @@ from typing import Any
 from rosbags.typesys import Stores, get_types_from_msg
 from rosbags.typesys import get_typestore as _rosbags_typestore
 
+from boomstab_middleware.names import normalize_type_name
+
 __all__ = [
     'BOOMSTAB_PACKAGE',
     'find_msg_dir',
     'get_typestore',
-    'normalize_type_name',
     'type_hash',
 ]
 
@@ -45,6 +49,8 @@ def _candidate_msg_dirs() -> list[Path]:
     candidates.append(Path(sys.prefix) / 'share' / BOOMSTAB_PACKAGE / 'msg')
     for ancestor in Path(__file__).resolve().parents:
         candidates.append(ancestor / BOOMSTAB_PACKAGE / 'msg')
+        candidates.append(ancestor / 'share' / BOOMSTAB_PACKAGE / 'msg')
+        candidates.append(ancestor / 'share' / 'boomstab_middleware' / BOOMSTAB_PACKAGE / 'msg')
     return candidates
 
 
@@ -62,22 +68,6 @@ def find_msg_dir() -> Path:
     searched = ', '.join(str(c) for c in candidates)
     raise FileNotFoundError(
         f'boomstab_msgs/msg/*.msg not found (set BOOMSTAB_MSGS_PATH); searched: {searched}')
-
-
-def normalize_type_name(name: str) -> str:
-    """Return the full ROS 2 interface name ``pkg/msg/Name``.
-
-    Accepts ``pkg/msg/Name``, ``pkg/Name`` and ``pkg.msg.Name``.
-
-    Raises:
-        ValueError: The name has not one of those shapes.
-    """
-    parts = name.replace('.', '/').split('/')
-    if len(parts) == 2:
-        parts = [parts[0], 'msg', parts[1]]
-    if len(parts) != 3 or parts[1] != 'msg' or not all(parts):
-        raise ValueError(f"message type '{name}': expected 'package/msg/Name'")
-    return '/'.join(parts)
 
 
 @functools.cache

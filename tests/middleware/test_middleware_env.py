@@ -144,3 +144,12 @@ def test_sigterm_ends_a_spinning_node_cleanly(peers: Any) -> None:
     listener.next()  # spinning now
     assert listener.stop() == 0
     assert listener.stderr() == ''
+
+
+def test_package_import_pulls_in_neither_dds_nor_rosbags() -> None:
+    code = ('import sys, boomstab_middleware, boomstab_middleware.backend, '
+            'boomstab_middleware.names, boomstab_middleware.args; '
+            "print(sorted(m for m in ('cyclonedds', 'rosbags', 'rclpy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, '-c', code], check=True, capture_output=True,
+                         text=True).stdout
+    assert out.strip() == '[]'
