@@ -214,11 +214,12 @@ def chamber_sources(
     port (Eq. 22), piston by build-up (Eq. 23). Stop after extension: piston by build-up
     (Eq. 24), rod from the port (Eq. 25). Stop after retraction: both from the ports
     (Eqs. 26-27). The choices after a retraction are parameters: whether both counterbalance
-    valves really stay open after that stop depends on the machine. REST uses ``equations_of``.
+    valves really stay open after that stop depends on the machine. REST uses ``equations_of``;
+    before any motion (``equations_of`` is REST) both chambers are built up.
 
     Args:
         mode: Current mode.
-        equations_of: The stop mode whose equations REST uses.
+        equations_of: The stop mode whose equations REST uses (REST: no motion yet).
         stop_after_retraction_piston: Source of P1 after a retraction.
         stop_after_retraction_rod: Source of P2 after a retraction.
     """
@@ -227,6 +228,8 @@ def chamber_sources(
     if mode == EstimatorMode.RETRACTION:
         return ChamberSource.BUILD_UP, ChamberSource.WORK_PORT
     stop = equations_of if mode == EstimatorMode.REST else mode
+    if stop == EstimatorMode.REST:  # before any motion: both sealed
+        return ChamberSource.BUILD_UP, ChamberSource.BUILD_UP
     if stop == EstimatorMode.STOP_AFTER_RETRACTION:
         return stop_after_retraction_piston, stop_after_retraction_rod
     return ChamberSource.BUILD_UP, ChamberSource.WORK_PORT

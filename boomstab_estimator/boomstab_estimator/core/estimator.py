@@ -33,6 +33,7 @@ from boomstab_estimator.core.chamber import (
     chamber_sources,
     fed_chamber_pressure,
 )
+from boomstab_estimator.core.load import LoadEstimator
 from boomstab_estimator.core.modes import EstimatorMode, ModeTracker, ModeTrackerSettings
 from boomstab_estimator.core.oscillation import ErrorFilter, ideal_velocity, normalise
 from boomstab_estimator.core.params import EstimatorParams
@@ -102,6 +103,10 @@ class Estimator:
             cbv_crack_pa=p.cbv_rod_crack_pa, cbv_span_pa=p.cbv_rod_span_pa,
             pilot_ratio=p.cbv_pilot_ratio, line_resistance=p.r_trans_retract_pa_s_m3,
             atmospheric_pa=p.atmospheric_pressure_abs_pa)
+        self._load = LoadEstimator(piston_area_m2=p.piston_area_m2,
+                                   rod_side_area_m2=p.rod_side_area_m2,
+                                   atmospheric_pa=p.atmospheric_pressure_abs_pa,
+                                   average_time_s=p.load_average_time_s)
         self._blend_piston = BumplessSource(p.switch_blend_time_s)
         self._blend_rod = BumplessSource(p.switch_blend_time_s)
         self._retraction_sources = (ChamberSource(p.stop_after_retraction_piston_source),
@@ -128,8 +133,9 @@ class Estimator:
         self._fed_piston = p.atmospheric_pressure_abs_pa
         self._fed_rod = p.atmospheric_pressure_abs_pa
         self._p_piston = p.initial_p_chamber_piston_abs_pa
-        self._p_rod = p.atmospheric_pressure_abs_pa
-        self._sources = (ChamberSource.BUILD_UP, ChamberSource.WORK_PORT)
+        self._p_rod = p.initial_p_chamber_rod_abs_pa
+        self._sources = (ChamberSource.BUILD_UP, ChamberSource.BUILD_UP)
+        self._load.reset(self._p_piston, self._p_rod)
         self._x_hat = p.initial_position_m
         self._x_ideal = p.initial_position_m
         self._v_hat = 0.0
@@ -182,11 +188,13 @@ class Estimator:
         self._fed_piston = p_work_extend
         self._fed_rod = p_work_retract
         if p.initial_pressure_source == 'parameter':
-            # The load holds the piston side closed; a higher port pressure opens the check.
+            # Counterbalance valves hold both chambers; a higher port pressure opens a check.
             self._p_piston = max(p.initial_p_chamber_piston_abs_pa, p_work_extend)
+            self._p_rod = max(p.initial_p_chamber_rod_abs_pa, p_work_retract)
         else:
             self._p_piston = p_work_extend
-        self._p_rod = p_work_retract
+            self._p_rod = p_work_retract
+        self._load.reset(self._p_piston, self._p_rod)
         self._initialised = True
 
     # ------------------------------------------------------------------ one step
@@ -284,6 +292,8 @@ class Estimator:
             motion_inflow=p.rod_side_area_m2 * velocity, block=self._block_rod,
             p_work=p_wr, p_pilot=p_we)
 
+        p_piston, p_rod = self._static_balance(mode, sources, dt, p_piston, p_rod)
+
         # Oscillation (Eq. 37), high-pass, derivative, normalisation.
         x_error, dx_error = self._filter.step(x_ideal - x_new, dt)
 
@@ -302,6 +312,25 @@ class Estimator:
             dx_error_norm=normalise(dx_error, p.dx_error_min_m_s, p.dx_error_max_m_s),
             degraded=False, rejected_samples=self._rejected)
         return self._last
+
+    def _static_balance(self, mode: EstimatorMode, sources: tuple[ChamberSource, ChamberSource],
+                        dt: float, p_piston: float, p_rod: float) -> tuple[float, float]:
+        """Learn the load in motion; pull a sealed chamber to the force balance at a stop."""
+        p = self.params
+        if mode in (EstimatorMode.EXTENSION, EstimatorMode.RETRACTION):
+            self._load.update(p_piston, p_rod, dt)
+            return p_piston, p_rod
+        if p.static_correction_time_s <= 0.0 or dt <= 0.0 or self._modes.last_motion is None:
+            return p_piston, p_rod
+        weight = 1.0 - math.exp(-dt / p.static_correction_time_s)
+        floor = p.chamber_pressure_floor_abs_pa
+        if sources == (ChamberSource.BUILD_UP, ChamberSource.WORK_PORT):
+            target = self._load.static_pressure(side='piston', p_other=p_rod)
+            p_piston = max(p_piston + weight * (target - p_piston), floor)
+        elif sources == (ChamberSource.WORK_PORT, ChamberSource.BUILD_UP):
+            target = self._load.static_pressure(side='rod', p_other=p_piston)
+            p_rod = max(p_rod + weight * (target - p_rod), floor)
+        return p_piston, p_rod
 
     def _chamber(self, t: float, dt: float, *, source: ChamberSource,
                  previous_source: ChamberSource, previous: float, fed: float,

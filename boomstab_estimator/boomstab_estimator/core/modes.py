@@ -119,11 +119,14 @@ class ModeTracker:
     def stop_mode_equations(self) -> EstimatorMode:
         """Which stop mode's pressure equations apply now (REST uses the remembered one).
 
-        Before any motion the load is held by the piston-side counterbalance valve with the
-        rod side open to its port, i.e. the situation of a stop after extension.
+        Returns REST itself before any motion: then no chamber is known to be open to its
+        port (both counterbalance valves hold), so both chambers are built up from their
+        initial values (and follow their ports only if a one-way valve opens).
         """
         if self.mode in (EstimatorMode.STOP_AFTER_EXTENSION, EstimatorMode.STOP_AFTER_RETRACTION):
             return self.mode
         if self.last_motion == EstimatorMode.RETRACTION:
             return EstimatorMode.STOP_AFTER_RETRACTION
-        return EstimatorMode.STOP_AFTER_EXTENSION
+        if self.last_motion == EstimatorMode.EXTENSION:
+            return EstimatorMode.STOP_AFTER_EXTENSION
+        return EstimatorMode.REST

@@ -72,7 +72,7 @@ class EstimatorParams:
     cbv_rod_crack_pa: float = 23e5  # Pa, rod-side cracking (identification)
     cbv_rod_span_pa: float = 30e5  # Pa, rod side full-open minus cracking (identification)
     # --- which chamber comes from its work port in the stop modes (Eqs. 25-27)
-    stop_after_retraction_piston_source: str = 'work_port'  # Eq. 26: P1 = P_we
+    stop_after_retraction_piston_source: str = 'build_up'  # Eq. 24 form; 'work_port' = Eq. 26
     stop_after_retraction_rod_source: str = 'work_port'  # Eq. 27: P2 = P_wr
     switch_blend_time_s: float = 0.02  # s, bumpless hand-over between pressure sources
     # --- modes (Section 4.1)
@@ -82,9 +82,13 @@ class EstimatorParams:
     rest_fast_filter_rad_s: float = 50.0  # rad/s, fast low-pass of the port pressures
     rest_slow_filter_rad_s: float = 5.0  # rad/s, slow low-pass of the port pressures
     # --- initial state (Section 4.2)
-    initial_position_m: float = 0.0  # m, x_hat(0); seed Section 4.2 takes x = 0
+    initial_position_m: float = 0.010  # m, x_hat(0); seed Section 4.2 takes x = 0
     initial_pressure_source: str = 'parameter'  # 'work_port' or 'parameter'
-    initial_p_chamber_piston_abs_pa: float = 75e5  # Pa abs, holding pressure at start
+    initial_p_chamber_piston_abs_pa: float = 7.63e6  # Pa abs, holding pressure at start
+    initial_p_chamber_rod_abs_pa: float = 3e5  # Pa abs, trapped rod-side pressure at start
+    # --- static load balance in the stop modes (an addition to the seed, docs/estimator.md)
+    load_average_time_s: float = 0.5  # s, averaging of (P1-Patm)A1-(P2-Patm)A2 in motion
+    static_correction_time_s: float = 0.3  # s, pull of a sealed chamber to the balance; 0 = off
     # --- work-port pressure input
     pressure_filter_rad_s: float = 0.0  # rad/s, first-order low-pass on P_we, P_wr; 0 = none
     velocity_filter_rad_s: float = 500.0  # rad/s, first-order low-pass on v_hat; 0 = none
@@ -172,7 +176,7 @@ _MAY_BE_ZERO = frozenset({
     'line_volume_retract_m3', 'r1_pa_s_m3', 'r2_pa_s_m3', 'r_trans_extend_pa_s_m3',
     'r_trans_retract_pa_s_m3', 'switch_blend_time_s', 'command_deadband', 'rest_settle_time_s',
     'initial_position_m', 'pressure_filter_rad_s', 'rest_steady_band_pa',
-    'velocity_filter_rad_s', 'meter_out_gain_ratio',
+    'velocity_filter_rad_s', 'meter_out_gain_ratio', 'static_correction_time_s',
 })
 
 
