@@ -102,7 +102,9 @@ class BagRecorder:
             self._last_flush_ns = timestamp_ns
 
     def flush(self) -> None:
-        """Write the open chunk to disk now (so a crash cannot lose it)."""
+        """Write the open chunk to disk now (so a crash cannot lose it); no-op once closed."""
+        if self._closed:
+            return
         # rosbags 0.11 (pinned) McapWriter: the pending chunk and the open file.
         storage: Any = self._writer.storage
         if storage is None or not hasattr(storage, 'close_chunk'):

@@ -1,0 +1,252 @@
+r"""``recorder_node``: record the closed loop's topics into a rosbag2 MCAP bag, losing nothing.
+
+A node on the middleware seam like the others, in its own process::
+
+    python -m boomstab_bringup.recorder_node --ros-args -r __ns:=/boom \\
+        --params-file boomstab_bringup/config/recorder_node.yaml -p bag_path:=out/bag
+
+- Every topic of the ``topics`` parameter (see :mod:`boomstab_bringup.recording.topics`) is
+  subscribed with the publisher's reliability and KEEP_ALL history, and every message is
+  written, as the CDR bytes that travelled on the wire, through
+  :class:`~boomstab_bringup.recording.BagRecorder` (metadata version 9, type hashes, offered
+  QoS), streamed: the open chunk is flushed every ``flush_period_s`` of message time and of
+  wall time, so a SIGKILL loses at most that (``boomstab reindex`` recovers the rest).
+- Bag time of a message: its ``header.stamp`` (or ``clock`` for rosgraph_msgs/Clock), i.e.
+  simulation time, so a lockstep bag is deterministic; the node clock for unstamped types.
+- Flow control: ``recorder/progress`` (rosgraph_msgs/Clock) carries the stamp of the newest
+  step written on every ``step`` topic; the plant (``recorder_window_steps``) stays at most
+  that many steps ahead. Before the first step it carries -1 ns, published once every
+  subscription has matched a publisher (or after ``match_timeout_s``), meaning "ready".
+- On stdout (for the bringup): ``recorder ready``, ``progress t=<s> messages=<n>`` lines every
+  ``report_period_s`` of wall time while recording advances, and at the end
+  ``recorded <n> messages`` with one ``count <topic> <n>`` line per topic.
+- SIGINT/SIGTERM: take whatever is still queued, close the bag, exit 0.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from boomstab_bringup.recording import BagRecorder, qos_profile
+from boomstab_bringup.recording.cdr import message_cdr
+from boomstab_bringup.recording.topics import TopicSpec, parse_topic_specs
+from boomstab_middleware import (
+    History,
+    QosProfile,
+    Reliability,
+    message_type,
+    run_node,
+    stamp_to_nanoseconds,
+)
+from boomstab_middleware.parameters import ParameterError
+from boomstab_middleware.timeutil import split_nanoseconds
+from boomstab_middleware.typestore import get_typestore
+
+__all__ = ['NODE_NAME', 'Recorder', 'main', 'message_stamp_ns']
+
+NODE_NAME = 'recorder_node'
+READY_STAMP_NS = -1  # progress before the first step: "subscribed and matched, nothing yet"
+_PROGRESS_QOS = QosProfile(depth=10)  # reliable, volatile, keep last 10 (ROS default)
+
+
+def message_stamp_ns(msg: Any) -> int | None:
+    """The simulation time a message is for: ``header.stamp``, or ``clock`` of a Clock."""
+    header = getattr(msg, 'header', None)
+    if header is not None and hasattr(header, 'stamp'):
+        return stamp_to_nanoseconds(header.stamp)
+    clock = getattr(msg, 'clock', None)
+    if clock is not None and hasattr(clock, 'sec'):
+        return stamp_to_nanoseconds(clock)
+    return None
+
+
+class Recorder:
+    """The recorder application on a node (see the module docstring).
+
+    Raises:
+        ParameterError: ``bag_path`` empty or existing, bad ``topics`` or periods.
+    """
+
+    def __init__(self, node: Any) -> None:
+        self.node = node
+        self._log = node.get_logger()
+        bag_path = node.declare_parameter(
+            'bag_path', '', 'bag folder to create (must not exist)').value
+        topic_texts = node.declare_parameter(
+            'topics', [''], "recorded topics, '<topic> <type> [reliable|best_effort] [depth] "
+            "[step]' each").value
+        flush_period_s = node.declare_parameter(
+            'flush_period_s', 0.5, 'longest stretch of message and wall time held only in '
+            'memory [s]').value
+        self.report_period_s = node.declare_parameter(
+            'report_period_s', 0.25, 'wall time between progress lines on stdout [s]').value
+        match_timeout_s = node.declare_parameter(
+            'match_timeout_s', 10.0, 'wall time to wait for every topic to have a publisher '
+            'before reporting ready anyway [s]').value
+        progress_topic = node.declare_parameter(
+            'progress_topic', 'recorder/progress', 'where the progress stamp is published').value
+        if not bag_path:
+            raise ParameterError(f'{node.get_fully_qualified_name()}: parameter bag_path: '
+                                 'must name the bag folder to create')
+        if Path(bag_path).exists():
+            raise ParameterError(f'{node.get_fully_qualified_name()}: parameter bag_path: '
+                                 f'{bag_path} already exists')
+        for name, value in (('flush_period_s', flush_period_s),
+                            ('report_period_s', self.report_period_s),
+                            ('match_timeout_s', match_timeout_s)):
+            if not value > 0:
+                raise ParameterError(f'{node.get_fully_qualified_name()}: parameter {name}: '
+                                     f'must be > 0, got {value}')
+        try:
+            self.specs = parse_topic_specs(text for text in topic_texts if text)
+        except ValueError as exc:
+            raise ParameterError(f'{node.get_fully_qualified_name()}: parameter topics: '
+                                 f'{exc}') from exc
+        if not self.specs:
+            raise ParameterError(f'{node.get_fully_qualified_name()}: parameter topics: empty')
+        self._typestore = get_typestore()
+        self._clock_type = message_type('rosgraph_msgs/msg/Clock')
+        self.bag = BagRecorder(bag_path, typestore=self._typestore,
+                               flush_period_s=flush_period_s)
+        self._flush_period_s = flush_period_s
+        self._match_deadline = time.monotonic() + match_timeout_s
+        self._last_stamp_ns: dict[str, int] = {}
+        self._step_topics: list[str] = []
+        self._subscriptions: list[tuple[str, Any]] = []
+        self.progress_ns: int | None = None
+        self._progress_pub = node.create_publisher(self._clock_type, progress_topic,
+                                                   _PROGRESS_QOS)
+        for spec in self.specs:
+            self._subscribe(spec)
+        self._ready = False
+        self._received = 0
+        self._reported: tuple[int | None, int] = (None, 0)
+        self._last_flush = time.monotonic()
+
+    def _subscribe(self, spec: TopicSpec) -> None:
+        resolve = getattr(self.node, 'resolve_topic_name', None)
+        topic = resolve(spec.name) if callable(resolve) else spec.name
+        self.bag.add_topic(topic, spec.msgtype,
+                           qos=qos_profile(reliable=spec.reliable, depth=spec.depth))
+        reader_qos = QosProfile(
+            reliability=Reliability.RELIABLE if spec.reliable else Reliability.BEST_EFFORT,
+            history=History.KEEP_ALL)
+        subscription = self.node.create_subscription(
+            message_type(spec.msgtype), spec.name, self._writer_for(topic, spec), reader_qos)
+        self._subscriptions.append((spec.name, subscription))
+        if spec.step:
+            self._step_topics.append(topic)
+
+    def _writer_for(self, topic: str, spec: TopicSpec) -> Callable[[Any], None]:
+        msgtype = spec.msgtype
+        step = spec.step
+
+        def on_message(msg: Any) -> None:
+            stamp_ns = message_stamp_ns(msg)
+            if stamp_ns is None:
+                stamp_ns = self.node.get_clock().now().nanoseconds
+            self.bag.write(topic, stamp_ns, message_cdr(msg, msgtype, self._typestore))
+            self._received += 1
+            if step:
+                self._last_stamp_ns[topic] = max(stamp_ns, self._last_stamp_ns.get(topic, 0))
+
+        return on_message
+
+    # -- progress ----------------------------------------------------------------------
+    def _all_matched(self) -> bool:
+        counts = getattr(self.node, 'count_publishers', None)
+        if not callable(counts):  # rclpy: Node.count_publishers(topic) exists too
+            return True
+        return all(counts(name) > 0 for name, _ in self._subscriptions)
+
+    def _unmatched(self) -> list[str]:
+        counts = getattr(self.node, 'count_publishers', None)
+        if not callable(counts):
+            return []
+        return [name for name, _ in self._subscriptions if counts(name) == 0]
+
+    def _publish_progress(self, stamp_ns: int) -> None:
+        msg = self._clock_type()
+        msg.clock.sec, msg.clock.nanosec = split_nanoseconds(stamp_ns)
+        self._progress_pub.publish(msg)
+
+    def update_progress(self) -> None:
+        """Publish readiness once, then the newest step written on every step topic."""
+        if not self._ready:
+            if self._all_matched() or time.monotonic() > self._match_deadline:
+                missing = self._unmatched()
+                if missing:
+                    self._log.warning(f'no publisher yet on {", ".join(missing)}; '
+                                      'recording anyway')
+                self._ready = True
+                print('recorder ready', flush=True)
+                self._publish_progress(READY_STAMP_NS)
+            return
+        if not self._last_stamp_ns:
+            return
+        progress = min(self._last_stamp_ns.values())
+        if self.progress_ns is None or progress > self.progress_ns:
+            self.progress_ns = progress
+            self._publish_progress(progress)
+
+    def report(self, *, force: bool = False) -> None:
+        """Print a progress line (if anything changed) and flush the bag on the wall clock."""
+        state = (self.progress_ns, self._received)
+        if force or state != self._reported:
+            self._reported = state
+            t = 'none' if self.progress_ns is None else f'{self.progress_ns * 1e-9:.6f}'
+            print(f'progress t={t} messages={self._received}', flush=True)
+        now = time.monotonic()
+        if now - self._last_flush >= self._flush_period_s:
+            self._last_flush = now
+            self.bag.flush()
+
+    # -- main loop ---------------------------------------------------------------------
+    def run(self) -> int:
+        """Record until shutdown, then drain the queues, close the bag and print the counts."""
+        next_report = time.monotonic()
+        try:
+            while self.node.ok():
+                self.node.spin_once(0.05)
+                self.update_progress()
+                if time.monotonic() >= next_report:
+                    next_report = time.monotonic() + self.report_period_s
+                    self.report()
+            self._drain()
+        finally:
+            counts = self.bag.close()
+        self.update_progress()
+        self.report(force=True)
+        print(f'recorded {sum(counts.values())} messages', flush=True)
+        for topic in sorted(self.bag.topics):
+            print(f'count {topic} {counts.get(topic, 0)}', flush=True)
+        return 0
+
+    def _drain(self) -> None:
+        """Take what arrived before shutdown, until a round of callbacks brings nothing.
+
+        The DDS node still runs ready callbacks in ``spin_once`` after shutdown was requested;
+        an rclpy context that is already shut down refuses, and the queues are lost there.
+        """
+        for _ in range(1000):
+            before = self._received
+            try:
+                self.node.spin_once(0.0)
+            except Exception as exc:  # rclpy: context already shut down
+                self._log.warning(f'could not take the last queued messages: {exc}')
+                return
+            if self._received == before:
+                return
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point (``python -m boomstab_bringup.recorder_node --ros-args ...``)."""
+    return run_node(Recorder, argv, node_name=NODE_NAME)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
