@@ -138,7 +138,7 @@ def discovery_range_from_env() -> DiscoveryRange:
         MiddlewareError: An unknown value.
     """
     text = os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip().upper()
-    if not text:
+    if not text or os.environ.get('ROS_LOCALHOST_ONLY', '').strip() == '1':
         return DiscoveryRange.LOCALHOST
     try:
         return DiscoveryRange(text)

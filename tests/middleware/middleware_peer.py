@@ -90,6 +90,7 @@ class Relay:
     def __init__(self, node: Any, options: argparse.Namespace) -> None:
         self.pub = node.create_publisher(FluidPressure, 'relayed', DEFAULT_QOS)
         node.create_subscription(FluidPressure, 'pressure', self.on_pressure, DEFAULT_QOS)
+        emit({'ready': node.get_fully_qualified_name()})
 
     def on_pressure(self, msg: Any) -> None:
         msg.fluid_pressure += 1.0
@@ -100,6 +101,7 @@ class Echo:
     def __init__(self, node: Any, options: argparse.Namespace) -> None:
         self.pub = node.create_publisher(ValveCommand, 'pong', DEFAULT_QOS)
         node.create_subscription(ValveCommand, 'ping', self.pub.publish, DEFAULT_QOS)
+        emit({'ready': node.get_fully_qualified_name()})
 
 
 class Params:

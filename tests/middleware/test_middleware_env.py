@@ -70,6 +70,7 @@ def test_cyclonedds_uri_is_appended(monkeypatch: pytest.MonkeyPatch) -> None:
 ])
 def test_discovery_range_from_env(
         monkeypatch: pytest.MonkeyPatch, value: str | None, expected: DiscoveryRange) -> None:
+    monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
     if value is None:
         monkeypatch.delenv('ROS_AUTOMATIC_DISCOVERY_RANGE', raising=False)
     else:
@@ -77,7 +78,14 @@ def test_discovery_range_from_env(
     assert discovery_range_from_env() is expected
 
 
+def test_ros_localhost_only_wins(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
+    monkeypatch.setenv('ROS_LOCALHOST_ONLY', '1')
+    assert discovery_range_from_env() is DiscoveryRange.LOCALHOST
+
+
 def test_bad_environment_values_are_clear_errors(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'everywhere')
     with pytest.raises(MiddlewareError, match='expected one of LOCALHOST'):
         discovery_range_from_env()
@@ -140,10 +148,14 @@ def test_backend_choice(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_sigterm_ends_a_spinning_node_cleanly(peers: Any) -> None:
-    listener = peers(['listener', '--count', '1000'])
-    listener.next()  # spinning now
+    listener = peers(['listener', '--count', '1000'])  # an app with run()
+    relay = peers(['relay'])  # an app without: run_node spins
+    listener.next()  # both spinning now
+    relay.next()
     assert listener.stop() == 0
+    assert relay.stop() == 0
     assert listener.stderr() == ''
+    assert relay.stderr() == ''
 
 
 def test_package_import_pulls_in_neither_dds_nor_rosbags() -> None:

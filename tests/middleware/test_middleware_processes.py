@@ -26,7 +26,8 @@ def test_three_processes_chain_through_a_relay_with_remaps(peers: Any) -> None:
     listener = peers(['listener', '--count', '5', '--ros-args', '-r', '__ns:=/boom',
                       '-r', 'pressure:=relayed'])
     listener.next()
-    peers(['relay', '--ros-args', '-r', '__ns:=/boom', '-r', '__node:=relay_a'])
+    relay = peers(['relay', '--ros-args', '-r', '__ns:=/boom', '-r', '__node:=relay_a'])
+    assert relay.next() == {'ready': '/boom/relay_a'}
     talker = peers(['talker', '--count', '5', '--ros-args', '-r', '__ns:=/boom'])
     samples = listener.collect(5)
     assert [s['fluid_pressure'] for s in samples] == [1000.0 * k + 1.0 for k in range(5)]
@@ -79,7 +80,7 @@ def test_ping_pong_round_trips_between_processes(peers: Any, domain_id: int) -> 
         pongs: list[Any] = []
         pub = node.create_publisher(ValveCommand, '/ping', DEFAULT_QOS)
         node.create_subscription(ValveCommand, '/pong', pongs.append, DEFAULT_QOS)
-        peers(['echo'])
+        assert peers(['echo']).next() == {'ready': '/echo'}
         assert node.spin_until(
             lambda: pub.get_subscription_count() == 1 and node.count_publishers('/pong') == 1,
             timeout_sec=20.0)
