@@ -30,7 +30,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cyclonedds.core import (
     GuardCondition,
@@ -48,6 +48,13 @@ from cyclonedds.sub import DataReader, Subscriber
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+from boomstab_middleware.api import (
+    ClockLike,
+    NodeLike,
+    PublisherLike,
+    SubscriptionLike,
+    TimerLike,
+)
 from boomstab_middleware.args import RosArgs, parse_ros_args
 from boomstab_middleware.dds_types import message_class
 from boomstab_middleware.names import (
@@ -815,3 +822,12 @@ class DdsNode:
         self._publishers.clear()
         self._timers.clear()
         self.context.remove_node(self)
+
+
+if TYPE_CHECKING:  # mypy checks that the DDS node satisfies the seam's Protocols
+    _node: NodeLike = DdsNode('node')
+    _publisher: PublisherLike = DdsPublisher(_node, object, '/t', QosProfile())  # type: ignore[arg-type]
+    _subscription: SubscriptionLike = DdsSubscription(
+        _node, object, '/t', print, QosProfile())  # type: ignore[arg-type]
+    _timer: TimerLike = DdsTimer(DdsClock(), 1.0, print)
+    _clock: ClockLike = DdsClock()

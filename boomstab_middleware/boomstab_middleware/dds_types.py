@@ -29,11 +29,12 @@ __all__ = ['dds_type_name', 'message_class', 'ros_type_name']
 idl_types: Any = _idl_types
 IdlMeta: Any = _IdlMeta
 
-# ROS 2 primitive -> (cyclonedds annotation, default). rosidl maps 'char' to uint8 and 'byte'
-# to octet (IDL), both one byte on the wire.
+# ROS 2 primitive -> (cyclonedds annotation, default). rosidl maps 'char' to IDL uint8 and
+# 'byte' to IDL octet (cyclonedds 'byte'), both one byte on the wire; the distinction matters
+# only to peers that compare XTypes type information.
 _PRIMITIVES: dict[str, tuple[Any, Any]] = {
     'bool': (bool, False),
-    'byte': (idl_types.uint8, 0),
+    'byte': (idl_types.byte, 0),
     'char': (idl_types.uint8, 0),
     'int8': (idl_types.int8, 0),
     'uint8': (idl_types.uint8, 0),
