@@ -4,6 +4,8 @@ Three ways, all in one run on the same machine, with the same message (ValveComm
 
 - raw:     plain cyclonedds DataWriter/DataReader + WaitSet in both processes (baseline);
 - seam:    boomstab_middleware's DDS backend (DdsNode publish / spin_once) in both processes;
+- ring3:   the seam around a ring of three processes (a -> b -> c -> a), one lockstep
+           step's hops (plant -> estimator -> controller -> plant);
 
 One round trip = publish a command, the peer answers on another topic, the answer is taken.
 That is one lockstep control step's worth of middleware (plant -> controller -> plant).
@@ -55,20 +57,20 @@ def raw_echo(domain_id: int) -> None:
                 writer.write(sample)
 
 
-def seam_echo(domain_id: int) -> None:
+def seam_echo(domain_id: int, in_topic: str = '/ping', out_topic: str = '/pong') -> None:
     node = DdsNode('echo', context=DdsContext(domain_id=domain_id))
-    pub = node.create_publisher(ValveCommand, '/pong', DEFAULT_QOS)
+    pub = node.create_publisher(ValveCommand, out_topic, DEFAULT_QOS)
     done: list[bool] = []
 
     def on_ping(msg: Any) -> None:
+        pub.publish(msg)  # the stop marker too, so the next process in a ring stops
         if msg.source == 255:
             done.append(True)
-        else:
-            pub.publish(msg)
 
-    node.create_subscription(ValveCommand, '/ping', on_ping, DEFAULT_QOS)
+    node.create_subscription(ValveCommand, in_topic, on_ping, DEFAULT_QOS)
     while not done:
         node.spin_once(1.0)
+    time.sleep(0.2)  # let the reliable writer deliver the stop marker
 
 
 def percentile(values: list[float], fraction: float) -> float:
@@ -116,13 +118,14 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument('--rounds', type=int, default=2000)
     parser.add_argument('--echo', choices=['raw', 'seam'])
+    parser.add_argument('--topics', nargs=2, default=['/ping', '/pong'])
     parser.add_argument('--domain', type=int, default=random.randint(1, 230))
     options = parser.parse_args()
     if options.echo == 'raw':
         raw_echo(options.domain)
         return 0
     if options.echo == 'seam':
-        seam_echo(options.domain)
+        seam_echo(options.domain, *options.topics)
         return 0
 
     env = {**os.environ, 'ROS_DOMAIN_ID': str(options.domain)}
@@ -137,6 +140,14 @@ def main() -> int:
             results[kind] = bench_seam(DdsNode('pinger', context=context), options.rounds,
                                        '/ping', '/pong')
         echo.wait(timeout=30)
+    # three processes in a ring, as a lockstep step: plant -> estimator -> controller -> plant
+    relays = [subprocess.Popen([sys.executable, __file__, '--echo', 'seam', '--domain',
+                                str(options.domain), '--topics', src, dst], env=env)
+              for src, dst in (('/ring_a', '/ring_b'), ('/ring_b', '/ring_c'))]
+    results['ring3'] = bench_seam(DdsNode('ring_plant', context=context), options.rounds,
+                                  '/ring_a', '/ring_c')
+    for relay in relays:
+        relay.wait(timeout=30)
     context.close()
 
     print(f'ping-pong round trip, {options.rounds} rounds, ValveCommand, loopback')
