@@ -85,8 +85,30 @@ def run_node(
     if backend_name() == 'rclpy':
         from boomstab_middleware import rclpy_backend  # noqa: PLC0415 - needs rclpy
 
-        return rclpy_backend.run(node_factory, argv, node_name)
+        node = rclpy_backend.create_node(argv, node_name)  # rclpy handles SIGINT/SIGTERM
+        try:
+            return _run_app(node, node_factory)
+        finally:
+            node.destroy_node()
+            rclpy_backend.shutdown()
     return _run_dds(node_factory, argv, node_name)
+
+
+def _run_app(node: Any, node_factory: Callable[[Any], Any]) -> int:
+    """The part both backends share: build the app, then its run() or spin."""
+    try:
+        app = node_factory(node)
+    except (ConfigError, ParameterError) as exc:
+        print(f'{node.get_name()}: error: {exc}', file=sys.stderr)
+        return 2
+    runner = getattr(app, 'run', None)
+    try:
+        if callable(runner):
+            return int(runner() or 0)
+        node.spin()
+    except KeyboardInterrupt:
+        pass
+    return 0
 
 
 def _run_dds(node_factory: Callable[[Any], Any], argv: list[str], node_name: str) -> int:
@@ -107,16 +129,7 @@ def _run_dds(node_factory: Callable[[Any], Any], argv: list[str], node_name: str
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        try:
-            app = node_factory(node)
-        except (ConfigError, ParameterError) as exc:
-            print(f'{node.get_name()}: error: {exc}', file=sys.stderr)
-            return 2
-        runner = getattr(app, 'run', None)
-        if callable(runner):
-            return int(runner() or 0)
-        node.spin()
-        return 0
+        return _run_app(node, node_factory)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)

@@ -452,12 +452,19 @@ class DdsPublisher:
 
         Raises:
             TypeError: ``msg`` is not of the publisher's type.
+            ValueError: A field cannot be encoded (wrong type, integer out of range); nothing
+                is sent.
         """
         if not isinstance(msg, self.msg_type):
             raise TypeError(
                 f"publisher on '{self.topic_name}' sends {self.msg_type.__msgtype__}, "
                 f'got {type(msg).__name__}')
-        self._writer.write(msg)
+        try:
+            self._writer.write(msg)
+        except Exception as exc:  # cyclonedds raises a bare Exception for unencodable fields
+            raise ValueError(
+                f"cannot publish {self.msg_type.__msgtype__} on '{self.topic_name}': {exc}"
+            ) from exc
 
     def get_subscription_count(self) -> int:
         """Matched readers (any vendor) right now."""

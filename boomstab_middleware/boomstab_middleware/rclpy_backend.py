@@ -11,6 +11,7 @@ Message classes are the rosidl-generated ones (``sensor_msgs.msg.FluidPressure``
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -18,12 +19,13 @@ from typing import Any
 import rclpy
 import rclpy.node
 from rcl_interfaces.msg import ParameterDescriptor  # type: ignore[import-not-found]
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from boomstab_middleware.names import normalize_type_name
 from boomstab_middleware.qos import Durability, History, QosProfile, Reliability, as_qos_profile
 
-__all__ = ['RclpyNode', 'message_type', 'run']
+__all__ = ['RclpyNode', 'create_node', 'message_type', 'shutdown', 'to_rclpy_qos']
 
 
 def to_rclpy_qos(qos: QosProfile | int) -> QoSProfile:
@@ -65,8 +67,9 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
         return super().declare_parameter(name, value, descriptor, **kwargs)
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
-        """rclpy.spin_once on this node."""
-        rclpy.spin_once(self, timeout_sec=timeout_sec)
+        """rclpy.spin_once on this node (returns quietly once the context shut down)."""
+        with contextlib.suppress(ExternalShutdownException):
+            rclpy.spin_once(self, timeout_sec=timeout_sec)
 
     def ok(self) -> bool:
         """rclpy.ok for this node's context."""
@@ -76,22 +79,18 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
         """Shut the node's context down."""
         rclpy.shutdown(context=self.context)
 
+    def spin(self) -> None:
+        """rclpy.spin until the context shuts down (SIGINT/SIGTERM)."""
+        with contextlib.suppress(ExternalShutdownException):
+            rclpy.spin(self)
 
-def run(node_factory: Callable[[Any], Any], argv: Sequence[str], node_name: str) -> int:
-    """rclpy.init, build the node and the app, run ``app.run()`` or spin, shut down."""
-    from rclpy.executors import ExternalShutdownException  # noqa: PLC0415
 
+def create_node(argv: Sequence[str], node_name: str) -> RclpyNode:
+    """rclpy.init with the command line (rcl parses --ros-args), then the node."""
     rclpy.init(args=['boomstab', *argv])
-    node = RclpyNode(node_name)
-    try:
-        app = node_factory(node)
-        runner = getattr(app, 'run', None)
-        if callable(runner):
-            return int(runner() or 0)
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return RclpyNode(node_name)
+
+
+def shutdown() -> None:
+    """rclpy.try_shutdown."""
+    rclpy.try_shutdown()

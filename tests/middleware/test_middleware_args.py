@@ -197,3 +197,8 @@ def test_publish_wrong_type_is_rejected(context: DdsContext) -> None:
         pub.publish(message_type('sensor_msgs/msg/FluidPressure')())
     with pytest.raises(TypeError, match='not a message class'):
         node.create_publisher(dict, 'cmd2', 10)
+    ValveCommand = message_type('boomstab_msgs/msg/ValveCommand')
+    with pytest.raises(ValueError, match=r"cannot publish .* on '/cmd'.*member source"):
+        pub.publish(ValveCommand(source=300))
+    with pytest.raises(ValueError, match='member command'):
+        pub.publish(ValveCommand(command='full'))
