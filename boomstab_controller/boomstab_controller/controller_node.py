@@ -1,0 +1,222 @@
+"""controller_node: the fuzzy gain-scheduled PD of seed Section 5 as a ROS 2 node.
+
+``ros2 run boomstab_controller controller_node``. Subscribes ``estimate``
+(boomstab_msgs/Estimate) and ``operator/command`` (boomstab_msgs/ValveCommand); publishes
+``valve/command`` (ValveCommand, source CONTROLLER, FALLBACK, or OPERATOR in mode ``off``),
+``controller/state`` (boomstab_msgs/ControllerState) and ``/diagnostics``, all stamped with the
+time t_k of the step they answer.
+
+Lockstep (``lockstep: true``, the default): the command for step k is computed once the
+estimate and the operator command stamped t_k are both in. If the estimate of t_k has not come
+within ``estimate_timeout_s`` (wall clock) of the operator command, the core is called with the
+newest estimate it has (or none), and decides (stale or missing input -> fallback to the
+operator's command); while estimates keep missing the node does not wait again.
+
+``lockstep: false`` (a rig): each estimate is answered at once with the newest operator
+command; an operator command with no estimate for ``estimate_timeout_s`` is answered too (the
+core falls back), so the valve keeps following the joystick when the estimator stops.
+
+No maths here: the core (:class:`boomstab_controller.core.Controller`) does it all.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from boomstab_controller.conversions import (
+    controller_input_from_message,
+    controller_state_message,
+    valve_command_message,
+)
+from boomstab_controller.core import Controller, ControllerInput, ControllerParams
+from boomstab_controller.core.params import NODE_NAME, default_params_path
+from boomstab_middleware import DEFAULT_QOS, message_type, run_node, stamp_to_nanoseconds
+from boomstab_middleware.nodekit import (
+    Periodic,
+    StampJoin,
+    declare_node_parameters,
+    diagnostic_array,
+    diagnostics_publisher,
+    require_positive,
+    serve_after_match,
+    warn_counted,
+)
+from boomstab_middleware.timeutil import nanoseconds_to_seconds
+
+__all__ = ['ControllerNode', 'ControllerNodeOptions', 'main']
+
+_NS_PER_S = 1_000_000_000  # [ns/s] definition
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerNodeOptions:
+    """Node-level parameters of controller_node (the control law's are ControllerParams)."""
+
+    lockstep: bool = True  # pair estimate and operator command by stamp
+    estimate_timeout_s: float = 0.5  # s wall, reasoning: >> one healthy step, < plant's 1 s
+    match_timeout_s: float = 30.0  # s wall, reasoning: Fast DDS peers announce readers at 1 Hz
+    valve_command_subscribers: int = 2  # plant_node + estimator_node must match before start
+    diagnostics_period_s: float = 1.0  # s of message time between /diagnostics messages
+
+    def __post_init__(self) -> None:
+        require_positive(self, ('estimate_timeout_s', 'match_timeout_s', 'diagnostics_period_s'))
+        if self.valve_command_subscribers < 0:
+            raise ValueError(f'valve_command_subscribers: must be >= 0, got '
+                             f'{self.valve_command_subscribers}')
+
+
+_OPTION_DESCRIPTIONS = {
+    'lockstep': 'true: answer step k once estimate and operator command stamped t_k are in; '
+                'false: answer each estimate with the newest operator command',
+    'estimate_timeout_s': '[s] wall clock to wait for the estimate of a step before the core '
+                          'decides with the newest one it has (fallback when stale)',
+    'match_timeout_s': '[s] wall clock to wait for the valve-command subscribers before '
+                       'subscribing to the inputs',
+    'valve_command_subscribers': 'subscribers valve/command must have before this node '
+                                 'subscribes (plant_node and estimator_node: 2)',
+    'diagnostics_period_s': '[s] message time between /diagnostics messages',
+}
+
+
+class ControllerNode:
+    """Controller core behind ROS topics: estimate + operator command in, valve command out.
+
+    Built by :func:`boomstab_middleware.run_node` with the middleware node; a parameter value
+    the core or the options reject raises ``ConfigError`` (exit 2 with one line).
+    """
+
+    def __init__(self, node: Any) -> None:
+        self.node = node
+        self.log = node.get_logger()
+        self.params, self.options = declare_node_parameters(
+            node, ControllerParams, ControllerNodeOptions, defaults_file=default_params_path(),
+            section=NODE_NAME, descriptions=_OPTION_DESCRIPTIONS)
+        self.core = Controller(self.params)
+        self.counters = {'commands': 0, 'estimate_timeouts': 0, 'unanswered_steps': 0,
+                         'late_inputs': 0}
+        self.pub_valve = node.create_publisher(
+            message_type('boomstab_msgs/msg/ValveCommand'), 'valve/command', DEFAULT_QOS)
+        self.pub_state = node.create_publisher(
+            message_type('boomstab_msgs/msg/ControllerState'), 'controller/state', DEFAULT_QOS)
+        self.pub_diagnostics = diagnostics_publisher(node)
+        self._diagnostics_due = Periodic(round(self.options.diagnostics_period_s * _NS_PER_S))
+        self.inputs = StampJoin(('operator', 'estimate'))
+        self._input: ControllerInput | None = None  # newest estimate, as the core's input
+        self._estimate_seen = time.monotonic()
+        self._estimate_missing = False
+        self._newest_operator: tuple[int, float] | None = None
+        self._fallback = False
+
+    # -- callbacks ---------------------------------------------------------------------
+    def _on_estimate(self, msg: Any) -> None:
+        self._estimate_seen = time.monotonic()
+        if self.options.lockstep:
+            self._add('estimate', msg)
+        else:
+            self._input = controller_input_from_message(msg)
+            u_operator = 0.0 if self._newest_operator is None else self._newest_operator[1]
+            self._answer(stamp_to_nanoseconds(msg.header.stamp), u_operator)
+
+    def _on_operator_command(self, msg: Any) -> None:
+        stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
+        self._newest_operator = (stamp_ns, float(msg.command))
+        if self.options.lockstep:
+            self._add('operator', msg)
+        elif time.monotonic() - self._estimate_seen > self.options.estimate_timeout_s:
+            self.counters['estimate_timeouts'] += 1
+            self._answer(stamp_ns, float(msg.command))
+
+    def _add(self, name: str, msg: Any) -> None:
+        late = self.inputs.late
+        self.inputs.add(name, stamp_to_nanoseconds(msg.header.stamp), msg)
+        self.counters['late_inputs'] += self.inputs.late - late
+
+    # -- control -----------------------------------------------------------------------
+    def process(self) -> None:
+        """Answer every step that is ready (lockstep), oldest first."""
+        while self.options.lockstep:
+            ready = self.inputs.complete()
+            if ready is not None:
+                stamp_ns = ready[0]
+                self._estimate_missing = False
+            else:
+                oldest = self.inputs.oldest()
+                if oldest is None or 'operator' not in oldest[1]:
+                    return
+                stamp_ns = oldest[0]
+                if not self._estimate_missing and (
+                        oldest[2] < self.options.estimate_timeout_s):
+                    return
+                self._estimate_missing = True
+                self.counters['estimate_timeouts'] += 1
+                warn_counted(self.log, self.counters['estimate_timeouts'],
+                             f'no estimate for t={nanoseconds_to_seconds(stamp_ns):.6f} s: '
+                             'the controller decides with the newest one it has')
+            dropped = self.inputs.dropped
+            group = self.inputs.take(stamp_ns)
+            self.counters['unanswered_steps'] += self.inputs.dropped - dropped
+            if 'estimate' in group:
+                self._input = controller_input_from_message(group['estimate'])
+            self._answer(stamp_ns, float(group['operator'].command))
+
+    def _answer(self, stamp_ns: int, u_operator: float) -> None:
+        output = self.core.update(nanoseconds_to_seconds(stamp_ns), u_operator, self._input)
+        self.pub_valve.publish(valve_command_message(stamp_ns, output, mode=self.params.mode))
+        self.pub_state.publish(controller_state_message(stamp_ns, output))
+        self.counters['commands'] += 1
+        if output.fallback != self._fallback:
+            self._fallback = output.fallback
+            if self._fallback:
+                self.log.warning(f'falling back to the operator command at '
+                                 f't={nanoseconds_to_seconds(stamp_ns):.6f} s '
+                                 f'({output.fallback_reason})')
+            else:
+                self.log.info(f'control resumed at t={nanoseconds_to_seconds(stamp_ns):.6f} s')
+        if self._diagnostics_due.due(stamp_ns):
+            self._publish_diagnostics(stamp_ns)
+
+    def _publish_diagnostics(self, stamp_ns: int) -> None:
+        core = self.core.diagnostics()
+        level = 'WARN' if self._fallback or self.counters['estimate_timeouts'] else 'OK'
+        self.pub_diagnostics.publish(diagnostic_array(
+            stamp_ns, name=f'{self.node.get_fully_qualified_name()}: controller',
+            hardware_id=f'mode {self.params.mode}', level=level,
+            message='fallback to the operator command' if self._fallback else 'controlling',
+            values={'t_s': repr(nanoseconds_to_seconds(stamp_ns)),
+                    'lockstep': self.options.lockstep, 'mode': self.params.mode,
+                    'updates': core.updates, 'fallbacks': core.fallback_updates,
+                    'fallback_entries': core.fallback_entries,
+                    **{f'fallbacks_{reason}': count for reason, count in core.by_reason.items()},
+                    'operator_rejected': core.operator_rejected,
+                    'operator_clipped': core.operator_clipped, **self.counters}))
+
+    # -- run ---------------------------------------------------------------------------
+    def run(self) -> int:
+        """Wait for the valve command's subscribers, subscribe to the inputs, run until shutdown.
+
+        Subscribing only after valve/command has matched plant_node and estimator_node means
+        that once the plant sees this node's subscriptions, no command can be lost.
+        """
+        return serve_after_match(
+            self.node, subscribers=[(self.pub_valve, self.options.valve_command_subscribers)],
+            timeout_sec=self.options.match_timeout_s, subscribe=self._subscribe_inputs,
+            process=self.process)
+
+    def _subscribe_inputs(self) -> None:
+        self.node.create_subscription(message_type('boomstab_msgs/msg/Estimate'), 'estimate',
+                                      self._on_estimate, DEFAULT_QOS)
+        self.node.create_subscription(message_type('boomstab_msgs/msg/ValveCommand'),
+                                      'operator/command', self._on_operator_command, DEFAULT_QOS)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``controller_node [--ros-args ...]``: run the controller node; exit status as run_node."""
+    return run_node(ControllerNode, argv, node_name=NODE_NAME)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,120 @@
+"""Test process: subscribes to the node topics and writes every sample as a JSON line.
+
+Optionally a fake recorder: publishes ``recorder/progress`` (rosgraph_msgs/Clock) with the
+newest stamp for which every recorded topic has arrived, after ``--delay-ms`` per update (a
+slow disk), and logs how far ahead of that progress the plant's ``/clock`` ran.
+
+    python node_observer.py --out FILE [--recorder] [--delay-ms 1] --ros-args -r __ns:=/boom
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import Any
+
+from boomstab_middleware import DEFAULT_QOS, message_type, run_node, stamp_to_nanoseconds
+from boomstab_middleware.args import remove_ros_args
+from boomstab_middleware.nodekit import set_stamp_ns
+
+PRESSURE = 'sensor_msgs/msg/FluidPressure'
+VALVE = 'boomstab_msgs/msg/ValveCommand'
+TOPICS = {
+    '/clock': 'rosgraph_msgs/msg/Clock',
+    'operator/command': VALVE,
+    'work_port/extend/pressure': PRESSURE,
+    'work_port/retract/pressure': PRESSURE,
+    'truth/chamber/piston/pressure': PRESSURE,
+    'truth/chamber/rod/pressure': PRESSURE,
+    'truth/boom_state': 'boomstab_msgs/msg/BoomState',
+    'estimate': 'boomstab_msgs/msg/Estimate',
+    'valve/command': VALVE,
+    'controller/state': 'boomstab_msgs/msg/ControllerState',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+}
+
+
+def _fields(msg: Any) -> dict[str, Any]:
+    """Numbers and flags of a message (headers and nested structures left out)."""
+    out: dict[str, Any] = {}
+    for name, value in vars(msg).items():
+        if isinstance(value, (bool, int, float, str)):
+            out[name] = value
+    return out
+
+
+class Observer:
+    """Records every topic; optionally reports recorder progress."""
+
+    def __init__(self, node: Any, options: argparse.Namespace) -> None:
+        self.node = node
+        self.out = open(options.out, 'w', encoding='utf-8')  # noqa: SIM115 - closed in run
+        self.delay_s = options.delay_ms / 1000.0
+        self.recorder = options.recorder
+        self.newest: dict[str, int] = {}
+        self.progress_ns = -1
+        self.tracked = [topic for topic in TOPICS if topic not in ('/diagnostics',)]
+        self.progress_pub = (node.create_publisher(message_type('rosgraph_msgs/msg/Clock'),
+                                                   'recorder/progress', DEFAULT_QOS)
+                             if self.recorder else None)
+        for topic, type_name in TOPICS.items():
+            node.create_subscription(message_type(type_name), topic,
+                                     lambda msg, topic=topic: self.on_message(topic, msg),
+                                     DEFAULT_QOS)
+
+    def write(self, record: dict[str, Any]) -> None:
+        self.out.write(json.dumps(record) + '\n')
+        self.out.flush()
+
+    def on_message(self, topic: str, msg: Any) -> None:
+        if topic == '/clock':
+            stamp_ns = stamp_to_nanoseconds(msg.clock)
+            self.write({'topic': topic, 'stamp_ns': stamp_ns,
+                        'progress_ns': self.progress_ns})
+        elif topic == '/diagnostics':
+            stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
+            for status in msg.status:
+                self.write({'topic': topic, 'stamp_ns': stamp_ns, 'name': status.name,
+                            'values': {kv.key: kv.value for kv in status.values}})
+        else:
+            stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
+            self.write({'topic': topic, 'stamp_ns': stamp_ns, **_fields(msg)})
+        self.newest[topic] = max(stamp_ns, self.newest.get(topic, -1))
+        if self.recorder:
+            self.report_progress()
+
+    def report_progress(self) -> None:
+        if len(self.newest.keys() & set(self.tracked)) < len(self.tracked):
+            return
+        written = min(self.newest[topic] for topic in self.tracked)
+        if written > self.progress_ns:
+            time.sleep(self.delay_s)  # a slow disk
+            self.progress_ns = written
+            msg = message_type('rosgraph_msgs/msg/Clock')()
+            set_stamp_ns(msg.clock, written)
+            assert self.progress_pub is not None
+            self.progress_pub.publish(msg)
+
+    def run(self) -> int:
+        try:
+            while self.node.ok():
+                self.node.spin_once(0.1)
+        finally:
+            self.out.close()
+        return 0
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--out', required=True)
+    parser.add_argument('--recorder', action='store_true')
+    parser.add_argument('--delay-ms', type=float, default=0.0)
+    options = parser.parse_args(remove_ros_args(sys.argv[1:]))
+    ros_part = sys.argv[sys.argv.index('--ros-args'):] if '--ros-args' in sys.argv else []
+    return run_node(lambda node: Observer(node, options), ros_part, node_name='observer')
+
+
+if __name__ == '__main__':
+    sys.exit(main())
