@@ -7,20 +7,23 @@ colcon-cmake, colcon-python-setup-py, colcon-recursive-crawl), colcon-package-in
 missing the tests skip and say which.
 
 The workspace is a copy of this repository at <tmp>/ws/src/boomstab (a user's clone), so the
-build never writes into the checkout. boomstab_msgs (ament_cmake + rosidl) cannot build without
-ROS 2, so the build here leaves it out with `--packages-ignore`: `--packages-skip` would make
-colcon-ros demand boomstab_msgs' install (share/boomstab_msgs/package.sh) for its dependents.
+build never writes into the checkout. The build runs docker/Dockerfile's colcon line; as
+boomstab_msgs (ament_cmake + rosidl) cannot build without ROS 2, it adds
+`--packages-ignore boomstab_msgs` (`--packages-skip` would make colcon-ros demand boomstab_msgs'
+install, share/boomstab_msgs/package.sh, for its dependents).
 """
 
 from __future__ import annotations
 
 import importlib.util
 import os
+import shlex
 import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import pytest
@@ -32,13 +35,52 @@ EXTENSIONS = {
     'colcon_package_information': 'colcon-package-information==0.4.1',
     'colcon_package_selection': 'colcon-package-selection==0.2.10',
 }
-# What a user's clone holds: everything but the venv, git data and build products.
-NOT_IN_A_CLONE = shutil.ignore_patterns(
-    '.git', '.venv', 'build', 'install', 'log', 'out', '__pycache__', '*.egg-info',
-    '.mypy_cache', '.ruff_cache', '.pytest_cache', '.hypothesis',
-)
-BUILD_COMMAND = ['build', '--packages-ignore', 'boomstab_msgs', '--event-handlers',
-                 'console_direct-']
+DOCKERFILE = REPO_ROOT / 'docker' / 'Dockerfile'
+DOCKERIGNORE = REPO_ROOT / 'docker' / 'Dockerfile.dockerignore'
+# What the build here adds to the Dockerfile's colcon line: no rosidl without ROS 2.
+WITHOUT_ROS = ['--packages-ignore', 'boomstab_msgs']
+
+
+def dockerfile_instructions(path: Path = DOCKERFILE) -> list[tuple[str, str]]:
+    """(INSTRUCTION, arguments) of a Dockerfile, continuation lines joined, comments dropped."""
+    instructions: list[tuple[str, str]] = []
+    pending = ''
+    for raw in path.read_text(encoding='utf-8').splitlines():
+        line = raw.strip()
+        if not line or line.startswith('#'):
+            continue
+        pending = f'{pending} {line[:-1].strip()}' if line.endswith('\\') else f'{pending} {line}'
+        if not line.endswith('\\'):
+            keyword, _, arguments = pending.strip().partition(' ')
+            instructions.append((keyword.upper(), ' '.join(arguments.split())))
+            pending = ''
+    return instructions
+
+
+def dockerfile_commands(program: str) -> list[list[str]]:
+    """The `program ...` commands of the Dockerfile's RUN lines, split into words."""
+    commands = []
+    for keyword, arguments in dockerfile_instructions():
+        if keyword != 'RUN':
+            continue
+        for command in arguments.split('&&'):
+            words = shlex.split(command)
+            if words and words[0] == program:
+                commands.append(words)
+    return commands
+
+
+def dockerignore_patterns(path: Path = DOCKERIGNORE) -> list[str]:
+    """The name patterns the image's build context leaves out ('**/build' -> 'build')."""
+    lines = (line.strip() for line in path.read_text(encoding='utf-8').splitlines())
+    return [line.removeprefix('**/') for line in lines if line and not line.startswith('#')]
+
+
+@pytest.fixture(scope='session')
+def dockerfile() -> Any:
+    """docker/Dockerfile: `.instructions` and `.commands(program)`."""
+    return SimpleNamespace(instructions=dockerfile_instructions(), commands=dockerfile_commands,
+                           ignored=dockerignore_patterns())
 
 
 def colcon_or_skip() -> Path:
@@ -69,10 +111,15 @@ def run_colcon(colcon: Path, args: list[str], *, cwd: Path,
 
 @pytest.fixture(scope='session')
 def clone(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """<tmp>/ws/src/boomstab: this checkout as a user's clone in a workspace's src/."""
+    """<tmp>/ws/src/boomstab: this checkout as the image's build context copies it.
+
+    What docker/Dockerfile.dockerignore leaves out is left out here too (the venv, git data,
+    build products), so the clone is what `COPY . /ws/src/boomstab` puts into the image.
+    """
     workspace = tmp_path_factory.mktemp('ws')
     target = workspace / 'src' / 'boomstab'
-    shutil.copytree(REPO_ROOT, target, ignore=NOT_IN_A_CLONE, symlinks=True)
+    shutil.copytree(REPO_ROOT, target, symlinks=True,
+                    ignore=shutil.ignore_patterns(*dockerignore_patterns()))
     return target
 
 
@@ -87,20 +134,17 @@ class WorkspaceBuild:
 
 @pytest.fixture(scope='session')
 def workspace_build(colcon: Path, clone: Path) -> WorkspaceBuild:
-    """`colcon build --packages-ignore boomstab_msgs` in the clone's workspace (once)."""
+    """The Dockerfile's `colcon build`, plus WITHOUT_ROS, in the clone's workspace (once)."""
     workspace = clone.parents[1]
-    result = run_colcon(colcon, BUILD_COMMAND, cwd=workspace, log_base=workspace / 'log')
+    (build,) = (words for words in dockerfile_commands('colcon') if words[1] == 'build')
+    result = run_colcon(colcon, [*build[1:], *WITHOUT_ROS], cwd=workspace,
+                        log_base=workspace / 'log')
     return WorkspaceBuild(workspace=workspace, install=workspace / 'install', result=result)
 
 
-def installed_env(install: Path) -> dict[str, str]:
-    """The environment `source install/setup.sh` gives Python packages (no shell needed)."""
-    prefixes = sorted(p for p in install.iterdir() if (p / 'share').is_dir())
-    site = [str(p) for prefix in prefixes for p in (prefix / 'lib').glob('python3*/site-packages')]
-    env = {**os.environ, 'PYTHONUNBUFFERED': '1'}
-    env['PYTHONPATH'] = os.pathsep.join([*site, env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
-    env['AMENT_PREFIX_PATH'] = os.pathsep.join(str(p) for p in prefixes)
-    return env
+def in_install_space(install: Path, command: list[str]) -> list[str]:
+    """`command` run after `. install/setup.sh` (colcon's own environment script)."""
+    return ['sh', '-c', '. "$0/setup.sh" && exec "$@"', str(install), *command]
 
 
 @pytest.fixture(scope='session')
@@ -111,8 +155,8 @@ def colcon_runner(colcon: Path) -> Any:
 
 
 @pytest.fixture(scope='session')
-def install_env(workspace_build: WorkspaceBuild) -> dict[str, str]:
-    """installed_env of the session's workspace build (fails if the build failed)."""
+def installed(workspace_build: WorkspaceBuild) -> Any:
+    """in_install_space for the session's workspace build (fails if the build failed)."""
     assert workspace_build.result.returncode == 0, (
         workspace_build.result.stdout[-3000:] + workspace_build.result.stderr[-3000:])
-    return installed_env(workspace_build.install)
+    return lambda command: in_install_space(workspace_build.install, command)

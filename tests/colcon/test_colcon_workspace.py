@@ -99,21 +99,19 @@ def test_colcon_build_installs_every_executable(workspace_build: Any) -> None:
     assert not (install / 'boomstab_msgs').exists()  # ignored: needs rosidl (ROS 2 only)
 
 
-def test_installed_cli_runs_from_the_install_space(
-    workspace_build: Any, install_env: dict[str, str],
-) -> None:
+def test_installed_cli_runs_from_the_install_space(workspace_build: Any, installed: Any) -> None:
     install = workspace_build.install
     boomstab = install / 'boomstab_bringup' / 'lib' / 'boomstab_bringup' / 'boomstab'
     # one command's help (the CLI discovers the command modules in the installed package)
-    result = subprocess.run([str(boomstab), 'reindex', '--help'], env=install_env,
+    result = subprocess.run(installed([str(boomstab), 'reindex', '--help']),
                             capture_output=True, text=True, timeout=60, check=False)
     assert result.returncode == 0, result.stderr
     assert 'usage: boomstab reindex' in result.stdout
     where = subprocess.run(
-        [sys.executable, '-c',
-         'import boomstab_bringup, boomstab_middleware; '
-         'print(boomstab_bringup.__file__); print(boomstab_middleware.__file__)'],
-        env=install_env, capture_output=True, text=True, timeout=60, check=False)
+        installed([sys.executable, '-c',
+                   'import boomstab_bringup, boomstab_middleware; '
+                   'print(boomstab_bringup.__file__); print(boomstab_middleware.__file__)']),
+        capture_output=True, text=True, timeout=60, check=False)
     assert where.returncode == 0, where.stderr
     for module_file in where.stdout.split():
         assert Path(module_file).is_relative_to(install), module_file
