@@ -70,7 +70,10 @@ estimator_node:
     highpass_cutoff_rad_s: 20.0       # rad/s, high-pass on x_error (feasibility notes 10-20 rad/s; docs/estimator.md)
     highpass_order: 2                 # 2nd-order Butterworth: removes ramps from flow-gain error (docs/estimator.md)
     derivative_cutoff_rad_s: 300.0    # rad/s, dx_error differentiator roll-off (docs/estimator.md)
-    x_error_min_m: -1.0e-3            # m, placeholder until `boomstab ranges` has run
-    x_error_max_m: 1.0e-3             # m, placeholder until `boomstab ranges` has run
-    dx_error_min_m_s: -0.1            # m/s, placeholder until `boomstab ranges` has run
-    dx_error_max_m_s: 0.1             # m/s, placeholder until `boomstab ranges` has run
+    # The four ranges below: `boomstab ranges --out FILE` with its default grid (72 uncontrolled
+    # runs: +-25/50/75/100 %, start at 0.1/0.5/0.9 stroke, mass_scale 0.5/1/1.5, margin 1.1)
+    # on plant_node.yaml of commit 8760eea, 2026-12-13; rerun it when the plant is recalibrated.
+    x_error_min_m: -0.001789          # m, min of x_error x 1.1 (boomstab ranges)
+    x_error_max_m: 0.003329           # m, max of x_error x 1.1 (boomstab ranges)
+    dx_error_min_m_s: -0.2459        # m/s, min of dx_error x 1.1 (boomstab ranges)
+    dx_error_max_m_s: 0.2822         # m/s, max of dx_error x 1.1 (boomstab ranges)

@@ -99,10 +99,10 @@ class EstimatorParams:
     highpass_cutoff_rad_s: float = 20.0  # rad/s, 2nd-order Butterworth high-pass on x_error
     highpass_order: int = 2  # 1 or 2
     derivative_cutoff_rad_s: float = 300.0  # rad/s, roll-off of the dx_error differentiator
-    x_error_min_m: float = -1e-3  # m, normalisation range (boomstab ranges)
-    x_error_max_m: float = 1e-3  # m, normalisation range (boomstab ranges)
-    dx_error_min_m_s: float = -0.1  # m/s, normalisation range (boomstab ranges)
-    dx_error_max_m_s: float = 0.1  # m/s, normalisation range (boomstab ranges)
+    x_error_min_m: float = -0.001789  # m, normalisation range (boomstab ranges)
+    x_error_max_m: float = 0.003329  # m, normalisation range (boomstab ranges)
+    dx_error_min_m_s: float = -0.2459  # m/s, normalisation range (boomstab ranges)
+    dx_error_max_m_s: float = 0.2822  # m/s, normalisation range (boomstab ranges)
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
