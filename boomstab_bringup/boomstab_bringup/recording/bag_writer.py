@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 from collections import Counter
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -71,15 +72,20 @@ class BagRecorder:
         self.counts: Counter[str] = Counter()
         self._closed = False
 
-    def add_topic(self, topic: str, msgtype: str, *, qos: Qos = QOS_RELIABLE_DEFAULT) -> None:
-        """Register a topic before writing to it (idempotent for the same type)."""
+    def add_topic(self, topic: str, msgtype: str, *,
+                  qos: Qos | Sequence[Qos] = QOS_RELIABLE_DEFAULT) -> None:
+        """Register a topic before writing to it (idempotent for the same type).
+
+        ``qos``: the publisher's offered QoS (one profile, or one per publisher).
+        """
         known = self._connections.get(topic)
         if known is not None:
             if known.msgtype != msgtype:
                 raise ValueError(f'{topic}: already recorded as {known.msgtype}, not {msgtype}')
             return
         self._connections[topic] = self._writer.add_connection(
-            topic, msgtype, typestore=self._typestore, offered_qos_profiles=[qos])
+            topic, msgtype, typestore=self._typestore,
+            offered_qos_profiles=[qos] if isinstance(qos, Qos) else list(qos))
 
     @property
     def topics(self) -> dict[str, str]:

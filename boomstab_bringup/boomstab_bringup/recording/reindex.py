@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import logging
 import struct
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +23,8 @@ __all__ = ['BagRecoveryError', 'RecoveredMcap', 'reindex_bag', 'scan_mcap']
 _LOG = logging.getLogger(__name__)
 _MAGIC = b'\x89MCAP0\r\n'
 _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_FOOTER = 0x03, 0x04, 0x05, 0x06, 0x02
+_OP_STATISTICS = 0x0B
+_KNOWN_OPS = frozenset(range(0x01, 0x11))  # MCAP record types 0x01 (Header) .. 0x10
 
 
 class BagRecoveryError(RuntimeError):
@@ -41,26 +42,20 @@ class RecoveredMcap:
     problem: str = ''
 
 
+class _CorruptRecordError(ValueError):
+    """A record whose content contradicts the MCAP format (raised and caught in scan_mcap)."""
+
+
 def _string(body: bytes, offset: int) -> tuple[str, int]:
     (size,) = struct.unpack_from('<I', body, offset)
     start = offset + 4
     if start + size > len(body):
-        raise ValueError('string runs past its record')
+        raise _CorruptRecordError('a string runs past its record')
     return body[start:start + size].decode(), start + size
 
 
-def _records(data: bytes, offset: int) -> Iterator[tuple[int, bytes, int]]:
-    while offset + 9 <= len(data):
-        opcode = data[offset]
-        (length,) = struct.unpack_from('<Q', data, offset + 1)
-        end = offset + 9 + length
-        if end > len(data):
-            return
-        yield opcode, data[offset + 9:end], end
-        offset = end
-
-
-def _take(result: RecoveredMcap, opcode: int, body: bytes) -> None:
+def _take(result: RecoveredMcap, opcode: int, body: bytes,
+          time_range: tuple[int, int] | None = None) -> None:
     if opcode == _OP_SCHEMA:
         (schema_id,) = struct.unpack_from('<H', body, 0)
         name, pos = _string(body, 2)
@@ -72,14 +67,65 @@ def _take(result: RecoveredMcap, opcode: int, body: bytes) -> None:
         topic, pos = _string(body, 4)
         _encoding, pos = _string(body, pos)
         (md_size,) = struct.unpack_from('<I', body, pos)
+        if schema_id not in result.schemas:
+            raise _CorruptRecordError(f'channel {topic!r} refers to unknown schema {schema_id}')
         result.channels[channel_id] = (schema_id, topic, body[pos + 4:pos + 4 + md_size])
     elif opcode == _OP_MESSAGE:
         channel_id, _sequence, log_time, _publish_time = struct.unpack_from('<HIQQ', body, 0)
+        if channel_id not in result.channels:
+            raise _CorruptRecordError(f'a message on unknown channel {channel_id}')
+        if time_range is not None and not time_range[0] <= log_time <= time_range[1]:
+            raise _CorruptRecordError(f'a message time {log_time} ns outside its chunk\'s '
+                                      f'[{time_range[0]}, {time_range[1]}] ns')
         result.messages.append((channel_id, log_time, body[22:]))
 
 
+def _take_chunk(result: RecoveredMcap, body: bytes) -> bool:
+    """Take a chunk's records; False if its compression is unsupported."""
+    start, stop, uncompressed_size, _crc = struct.unpack_from('<QQQI', body, 0)
+    compression, pos = _string(body, 28)
+    (size,) = struct.unpack_from('<Q', body, pos)
+    if pos + 8 + size > len(body):
+        raise _CorruptRecordError('chunk data runs past the chunk record')
+    records = body[pos + 8:pos + 8 + size]
+    if compression == 'zstd':
+        from rosbags.rosbag2.storage_mcap import decompress  # noqa: PLC0415
+
+        try:
+            records = decompress(records, compression, uncompressed_size, 0)
+        except Exception as exc:  # zstd raises its own error types
+            raise _CorruptRecordError(f'chunk does not decompress ({exc})') from exc
+    elif compression:
+        result.problem = f'unsupported chunk compression {compression!r}'
+        return False
+    if len(records) != uncompressed_size:
+        raise _CorruptRecordError(f'chunk holds {len(records)} bytes, its header says '
+                                  f'{uncompressed_size}')
+    offset = 0
+    while offset < len(records):
+        if offset + 9 > len(records):
+            raise _CorruptRecordError('chunk ends inside a record header')
+        opcode = records[offset]
+        (length,) = struct.unpack_from('<Q', records, offset + 1)
+        end = offset + 9 + length
+        if opcode not in (_OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE) or end > len(records):
+            raise _CorruptRecordError(f'chunk record {offset} is not a schema, channel or '
+                                      'message of a fitting length')
+        _take(result, opcode, records[offset + 9:end], (start, stop))
+        offset = end
+    return True
+
+
 def scan_mcap(path: str | Path) -> RecoveredMcap:
-    """Read every complete record of an MCAP file, including those inside complete chunks."""
+    """Read every valid record of an MCAP file in order, including those inside chunks.
+
+    Stops at the first incomplete record (the tail a killed writer leaves: ``problem`` says
+    ``truncated``) or at the first record that contradicts the format (unknown record type,
+    a length or string that does not fit, a message on an unknown channel or outside its
+    chunk's time range, a chunk of the wrong size: ``problem`` says ``corrupt``); everything
+    before it is kept. A complete file whose summary counts other than the messages read is
+    reported as corrupt too. rosbags writes no chunk CRCs, so these checks are what there is.
+    """
     path = Path(path)
     try:
         data = path.read_bytes()
@@ -88,29 +134,39 @@ def scan_mcap(path: str | Path) -> RecoveredMcap:
     if not data.startswith(_MAGIC):
         raise BagRecoveryError(f'{path}: not an MCAP file (bad magic)')
     result = RecoveredMcap()
-    end = len(_MAGIC)
-    for opcode, body, end in _records(data, len(_MAGIC)):  # noqa: B007 (end is read after)
-        if opcode == _OP_FOOTER:
-            result.complete = True
+    offset = len(_MAGIC)
+    summary_count: int | None = None
+    while offset + 9 <= len(data):
+        opcode = data[offset]
+        (length,) = struct.unpack_from('<Q', data, offset + 1)
+        end = offset + 9 + length
+        if opcode not in _KNOWN_OPS:
+            result.problem = f'corrupt: unknown record type 0x{opcode:02x} at byte {offset}'
             break
-        if opcode == _OP_CHUNK:
-            _start, _stop, uncompressed_size, _crc = struct.unpack_from('<QQQI', body, 0)
-            compression, pos = _string(body, 28)
-            (size,) = struct.unpack_from('<Q', body, pos)
-            records = body[pos + 8:pos + 8 + size]
-            if compression == 'zstd':
-                from rosbags.rosbag2.storage_mcap import decompress  # noqa: PLC0415
-
-                records = decompress(records, compression, uncompressed_size, 0)
-            elif compression:
-                result.problem = f'unsupported chunk compression {compression!r}'
+        if end > len(data):
+            break
+        body = data[offset + 9:end]
+        try:
+            if opcode == _OP_FOOTER:
+                result.complete = True
                 break
-            for inner_op, inner_body, _ in _records(records, 0):
-                _take(result, inner_op, inner_body)
-        else:
-            _take(result, opcode, body)
+            if opcode == _OP_CHUNK:
+                if not _take_chunk(result, body):
+                    break
+            elif opcode == _OP_STATISTICS:
+                (summary_count,) = struct.unpack_from('<Q', body, 0)
+            else:
+                _take(result, opcode, body)
+        except (_CorruptRecordError, struct.error, UnicodeDecodeError) as exc:
+            result.problem = f'corrupt: {exc} (record at byte {offset})'
+            break
+        offset = end
     if not result.complete and not result.problem:
-        result.problem = f'truncated after byte {end} of {len(data)} (no footer)'
+        result.problem = f'truncated after byte {offset} of {len(data)} (no footer)'
+    elif result.complete and summary_count is not None and \
+            summary_count != len(result.messages):
+        result.problem = (f'corrupt: {len(result.messages)} messages readable, the summary '
+                          f'counts {summary_count}')
     return result
 
 
