@@ -174,6 +174,11 @@ class PeerProcess:
         """The lines read so far that start with `prefix`, prefix removed."""
         return [line[len(prefix):] for line in self.lines if line.startswith(prefix)]
 
+    def discovered(self, kind: str) -> list[dict[str, str]]:
+        """The peer's 'DISCOVERED <kind> key=value ...' lines as dicts (kind WRITER or READER)."""
+        return [dict(field.split('=', 1) for field in line.split(' '))
+                for line in self.starting_with(f'DISCOVERED {kind} ')]
+
     def describe(self) -> str:
         """Exit status, stdout and stderr so far, for assertion messages."""
         stderr = ''

@@ -62,9 +62,12 @@ def backend_env(child_env: dict[str, str], interop_domain: int) -> dict[str, str
     return env
 
 
-def typehash_user_data(typestore: Any, ros_type: str) -> str:
-    """USER_DATA a Jazzy endpoint announces for `ros_type`."""
-    return f'typehash={typestore.hash_rihs01(ros_type)};'
+def announced_as_ros(endpoints: list[dict[str, str]], dds_topic: str, ros_type: str,
+                     typestore: Any, ros_leaves: ModuleType) -> bool:
+    """Whether one endpoint on `dds_topic` has the ROS type name and the Jazzy USER_DATA."""
+    wanted = {'topic': dds_topic, 'type': ros_leaves.dds_type_name(ros_type),
+              'user_data': f'typehash={typestore.hash_rihs01(ros_type)};'}
+    return any(endpoint.items() >= wanted.items() for endpoint in endpoints)
 
 
 @pytest.mark.parametrize('ros_type', sorted(SAMPLES))
@@ -96,9 +99,8 @@ def test_backend_publisher_to_fastdds_listener(
                                    lambda name, fields: typestore.types[name](**fields))
         expected_cdr = ros_leaves.on_the_wire(typestore.serialize_cdr(message, ros_type))
         assert bytes.fromhex(payload_hex) == expected_cdr
-    announced = listener.starting_with('DISCOVERED WRITER ')
-    assert (f'type={ros_leaves.dds_type_name(ros_type)} '
-            f'user_data={typehash_user_data(typestore, ros_type)}') in announced
+    assert announced_as_ros(listener.discovered('WRITER'), f'rt{ros_topic}', ros_type,
+                            typestore, ros_leaves)
 
 
 @pytest.mark.parametrize('ros_type', sorted(SAMPLES))
@@ -125,6 +127,43 @@ def test_fastdds_publisher_to_backend_subscription(
         f'{publisher.describe()}\nsubscriber: {subscriber.describe()}')
     assert subscriber.finish(15) == 0, subscriber.describe()
     assert [json.loads(v) for v in subscriber.starting_with('SAMPLE ')] == rows
-    announced = publisher.starting_with('DISCOVERED READER ')
-    assert (f'type={ros_leaves.dds_type_name(ros_type)} '
-            f'user_data={typehash_user_data(typestore, ros_type)}') in announced
+    assert announced_as_ros(publisher.discovered('READER'), f'rt{ros_topic}', ros_type,
+                            typestore, ros_leaves)
+
+
+def test_backend_node_is_in_ros_discovery_info_as_fastdds_reads_it(
+    typestore: Any, fastdds_peer: Any, spawn: Any, python_peer_command: Any,
+    backend_env: dict[str, str], interop_domain: int, ros_namespace: str, tmp_path: Path,
+) -> None:
+    # rmw_fastrtps builds `ros2 node list` and the endpoint-to-node map from the
+    # ParticipantEntitiesInfo samples on ros_discovery_info (reliable, transient local, depth 1)
+    # and from the GUIDs of the discovered endpoints: both must agree.
+    ros_type = 'boomstab_msgs/msg/ValveCommand'
+    ros_topic = f'{ros_namespace}/{TOPICS[ros_type]}'
+    samples_file = tmp_path / 'samples.json'
+    samples_file.write_text(json.dumps(SAMPLES[ros_type]), encoding='utf-8')
+    node = spawn([  # a relative topic in the node's namespace
+        *python_peer_command('backend_peer.py'), 'publish', '--topic', TOPICS[ros_type],
+        '--type', ros_type, '--samples', str(samples_file),
+        '--ros-args', '-r', f'__ns:={ros_namespace}',
+    ], env=backend_env)
+    node.wait_for('READY', 15)  # its publisher exists; it now waits for a subscriber
+    listener = spawn([
+        str(fastdds_peer.listener), '--domain', str(interop_domain),
+        '--topic', 'ros_discovery_info',
+        '--type', 'rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_', '--leaves', 'raw',
+        '--durability', 'transient_local', '--count', '1', '--timeout', '15',
+    ], env=backend_env)
+
+    assert listener.finish(25) == 0, f'{listener.describe()}\nnode: {node.describe()}'
+    (payload_hex,) = (line.split(' ')[1] for line in listener.starting_with('SAMPLE '))
+    info = typestore.deserialize_cdr(bytes.fromhex(payload_hex),
+                                     'rmw_dds_common/msg/ParticipantEntitiesInfo')
+    (writer,) = (w for w in listener.discovered('WRITER') if w['topic'] == f'rt{ros_topic}')
+    writer_gid = bytes.fromhex(writer['guid'])
+    participant_gid = writer_gid[:12] + bytes.fromhex('000001c1')  # ENTITYID_PARTICIPANT
+    assert bytes(info.gid.data) == participant_gid
+    (entities,) = (n for n in info.node_entities_info_seq if n.node_name == 'interop_publish')
+    assert entities.node_namespace == ros_namespace
+    assert [bytes(gid.data) for gid in entities.writer_gid_seq] == [writer_gid]
+    assert list(entities.reader_gid_seq) == []

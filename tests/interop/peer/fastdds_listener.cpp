@@ -2,6 +2,8 @@
 //
 //   fastdds_listener --domain 42 --topic rt/boom/x --type sensor_msgs::msg::dds_::FluidPressure_
 //                    --leaves i32,u32,str,f64,f64 --count 5 [--timeout 20] [--typehash RIHS01_..]
+//                    [--durability volatile|transient_local]
+// (--leaves raw: take samples of any type undecoded; the SAMPLE line then has [] as values.)
 //
 // Prints "READY" once its reader exists, "MATCHED <n>" when writers match, "DISCOVERED ..." for
 // remote endpoints on the topic (with their USER_DATA), then one line per sample:
@@ -56,14 +58,14 @@ class SampleListener : public fdds::DataReaderListener {
 
 int main(int argc, char** argv) {
   try {
-    boomstab_interop::Options options(argc, argv, {{"timeout", "20"}, {"typehash", ""}});
+    boomstab_interop::Options options(argc, argv, {{"timeout", "20"}, {"typehash", ""}, {"durability", "volatile"}});
     const std::string topic_name = options.get("topic");
     const int count = static_cast<int>(options.number("count"));
     auto* type = new boomstab_interop::RosCdrType(
         options.get("type"), boomstab_interop::parse_leaves(options.get("leaves")));
     fdds::TypeSupport type_support(type);
 
-    boomstab_interop::DiscoveryPrinter discovery(topic_name);
+    boomstab_interop::DiscoveryPrinter discovery;
     auto* participant = boomstab_interop::create_participant(
         static_cast<int>(options.number("domain")), "boomstab_fastdds_listener", &discovery);
     type_support.register_type(participant);
@@ -71,7 +73,8 @@ int main(int argc, char** argv) {
                                             fdds::TOPIC_QOS_DEFAULT);
     auto* subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     fdds::DataReaderQos reader_qos = subscriber->get_default_datareader_qos();
-    boomstab_interop::ros_default_qos(reader_qos, options.get("typehash"));
+    boomstab_interop::ros_default_qos(reader_qos, options.get("typehash"),
+                                      options.get("durability"));
     SampleListener listener(type);
     auto* reader = subscriber->create_datareader(topic, reader_qos, &listener);
     if (topic == nullptr || reader == nullptr) throw std::runtime_error("create_datareader failed");

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     auto* type = new boomstab_interop::RosCdrType(options.get("type"), leaves);
     fdds::TypeSupport type_support(type);
 
-    boomstab_interop::DiscoveryPrinter discovery(topic_name);
+    boomstab_interop::DiscoveryPrinter discovery;
     auto* participant = boomstab_interop::create_participant(
         static_cast<int>(options.number("domain")), "boomstab_fastdds_publisher", &discovery);
     type_support.register_type(participant);

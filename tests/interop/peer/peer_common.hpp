@@ -51,18 +51,17 @@ inline void say(const std::string& line) {
   std::fflush(stdout);
 }
 
-// Prints the USER_DATA of every remote writer and reader on `topic` (ROS 2 Jazzy puts
-// "typehash=RIHS01_<hex>;" there).
+// Prints topic, type name, USER_DATA and GUID of every remote writer and reader:
+//   DISCOVERED WRITER topic=rt/x type=pkg::msg::dds_::T_ user_data=typehash=RIHS01_..; guid=..
+// (ROS 2 Jazzy puts "typehash=RIHS01_<hex>;" in USER_DATA; the GUID is the endpoint's gid).
 class DiscoveryPrinter : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
-  explicit DiscoveryPrinter(std::string topic) : topic_(std::move(topic)) {}
-
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
     if (info.info.guid().guidPrefix == participant->guid().guidPrefix) return;  // our own
     print("WRITER", info.info.topicName().to_string(), info.info.typeName().to_string(),
-          info.info.m_qos.m_userData.data_vec());
+          info.info.m_qos.m_userData.data_vec(), info.info.guid());
   }
 
   void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
@@ -70,18 +69,30 @@ class DiscoveryPrinter : public eprosima::fastdds::dds::DomainParticipantListene
     if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
     if (info.info.guid().guidPrefix == participant->guid().guidPrefix) return;  // our own
     print("READER", info.info.topicName().to_string(), info.info.typeName().to_string(),
-          info.info.m_qos.m_userData.data_vec());
+          info.info.m_qos.m_userData.data_vec(), info.info.guid());
   }
 
  private:
   void print(const char* kind, const std::string& topic, const std::string& type,
-             const std::vector<eprosima::fastrtps::rtps::octet>& user_data) {
-    if (topic != topic_) return;
-    say(std::string("DISCOVERED ") + kind + " type=" + type + " user_data=" +
-        std::string(user_data.begin(), user_data.end()));
+             const std::vector<eprosima::fastrtps::rtps::octet>& user_data,
+             const eprosima::fastrtps::rtps::GUID_t& guid) {
+    say(std::string("DISCOVERED ") + kind + " topic=" + topic + " type=" + type + " user_data=" +
+        std::string(user_data.begin(), user_data.end()) + " guid=" + hex(guid));
   }
 
-  std::string topic_;
+  static std::string hex(const eprosima::fastrtps::rtps::GUID_t& guid) {
+    std::string out;
+    char byte[3];
+    for (auto octet : guid.guidPrefix.value) {
+      std::snprintf(byte, sizeof(byte), "%02x", octet);
+      out += byte;
+    }
+    for (auto octet : guid.entityId.value) {
+      std::snprintf(byte, sizeof(byte), "%02x", octet);
+      out += byte;
+    }
+    return out;
+  }
 };
 
 inline eprosima::fastdds::dds::DomainParticipant* create_participant(
@@ -119,12 +130,21 @@ inline std::vector<eprosima::fastrtps::rtps::octet> as_octets(const std::string&
 }
 
 // ROS 2 default QoS (rmw_qos_profile_default): reliable, volatile, keep last 10.
+// durability "transient_local" with depth 1 is what rmw uses for ros_discovery_info.
 template <typename EndpointQos>
-void ros_default_qos(EndpointQos& qos, const std::string& type_hash) {
+void ros_default_qos(EndpointQos& qos, const std::string& type_hash,
+                     const std::string& durability = "volatile") {
   qos.reliability().kind = eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
-  qos.durability().kind = eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = 10;
+  if (durability == "transient_local") {
+    qos.durability().kind = eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    qos.history().depth = 1;
+  } else if (durability == "volatile") {
+    qos.durability().kind = eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
+    qos.history().depth = 10;
+  } else {
+    throw std::invalid_argument("--durability: volatile or transient_local, not " + durability);
+  }
   // as rmw_fastrtps: payloads of unbounded types grow as needed
   qos.endpoint().history_memory_policy =
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;

@@ -49,12 +49,14 @@ inline Leaf parse_leaf(const std::string& name) {
   throw std::invalid_argument("unknown leaf type '" + name + "'");
 }
 
+// "raw" (no leaves): the listener takes samples of any type undecoded and prints their bytes.
 inline std::vector<Leaf> parse_leaves(const std::string& spec) {
   std::vector<Leaf> leaves;
+  if (spec == "raw") return leaves;
   std::stringstream stream(spec);
   std::string item;
   while (std::getline(stream, item, ',')) leaves.push_back(parse_leaf(item));
-  if (leaves.empty()) throw std::invalid_argument("empty leaf list");
+  if (leaves.empty()) throw std::invalid_argument("empty leaf list (say raw)");
   return leaves;
 }
 
@@ -110,7 +112,7 @@ class RosCdrType : public eprosima::fastdds::dds::TopicDataType {
 
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
     const auto* sample = static_cast<const Sample*>(data);
-    if (sample->values.size() != leaves_.size()) return false;
+    if (leaves_.empty() || sample->values.size() != leaves_.size()) return false;
     eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data),
                                          payload->max_size);
     eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
@@ -135,6 +137,7 @@ class RosCdrType : public eprosima::fastdds::dds::TopicDataType {
     eprosima::fastcdr::Cdr deser(buffer, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
                                  eprosima::fastcdr::Cdr::DDS_CDR);
     sample->values.clear();
+    if (leaves_.empty()) return true;  // raw: bytes only
     try {
       deser.read_encapsulation();  // takes the byte order from the header
       for (Leaf leaf : leaves_) sample->values.push_back(read_leaf(deser, leaf));
