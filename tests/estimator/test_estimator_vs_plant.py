@@ -35,8 +35,9 @@ def run(name: str, *, noisy: bool = False) -> RunRecord:
                            estimator=Estimator(load_estimator_params()))
 
 
-def accuracy(record: RunRecord, *, until_s: float = math.inf) -> dict[str, float]:
-    keep = record.t <= until_s
+def accuracy(record: RunRecord, *, since_s: float = 0.0,
+             until_s: float = math.inf) -> dict[str, float]:
+    keep = (record.t >= since_s) & (record.t <= until_s)
     return estimator_accuracy(
         p_chamber_piston_estimate=record.estimator['p_chamber_piston'][keep],
         p_chamber_piston_true=record.signals['p_chamber_piston'][keep],
@@ -116,14 +117,7 @@ def test_other_loads_after_the_first_motion(name):
     # The sealed chamber pressures at power-up are a parameter (nominal load); from the first
     # motion on the estimator learns the load, so score from the start of the extension (2 s).
     record = run(name)
-    keep = record.t >= 2.0
-    block = estimator_accuracy(
-        p_chamber_piston_estimate=record.estimator['p_chamber_piston'][keep],
-        p_chamber_piston_true=record.signals['p_chamber_piston'][keep],
-        p_chamber_rod_estimate=record.estimator['p_chamber_rod'][keep],
-        p_chamber_rod_true=record.signals['p_chamber_rod'][keep],
-        position_estimate=record.estimator['x_hat'][keep],
-        position_true=record.signals['position'][keep])
+    block = accuracy(record, since_s=2.0)
     limit = 0.05 * largest_chamber_pressure(record)
     assert block['p_chamber_piston_rmse_pa'] <= limit, block
     assert block['p_chamber_rod_rmse_pa'] <= limit, block

@@ -159,11 +159,20 @@ def build_up_step(
     def residual(p: float) -> float:
         return p - p_previous - gain * (link_flow(block, p_work, p, p_pilot) + motion_inflow_m3s)
 
-    if residual(p_floor) >= 0.0:
-        return p_floor
-    if residual(_BUILD_UP_CEILING_PA) <= 0.0:
-        return _BUILD_UP_CEILING_PA
-    return float(brentq(residual, p_floor, _BUILD_UP_CEILING_PA, xtol=_BRENT_XTOL_PA))
+    # Bracket: g(P_prev) = -dt beta/V (Q(P_prev) + inflow); the explicit-Euler value P_e lies on
+    # the other side of the root because Q falls with P, so the root lies between the two.
+    start = min(max(p_previous, p_floor), _BUILD_UP_CEILING_PA)
+    g_start = residual(start)
+    if g_start == 0.0:
+        return start
+    explicit = min(max(start - g_start, p_floor), _BUILD_UP_CEILING_PA)
+    g_explicit = residual(explicit)
+    if g_explicit == 0.0 or explicit == start:
+        return explicit
+    if (g_start < 0.0) == (g_explicit < 0.0):  # clipped at the floor or ceiling
+        return explicit
+    low, high = (start, explicit) if start < explicit else (explicit, start)
+    return float(brentq(residual, low, high, xtol=_BRENT_XTOL_PA))
 
 
 class BumplessSource:

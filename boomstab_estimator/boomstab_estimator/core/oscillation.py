@@ -104,7 +104,7 @@ class ErrorFilter:
     def step(self, x_error: float, dt: float) -> tuple[float, float]:
         """Advance by ``dt`` to the new input; returns ``(x_error_filtered, dx_error)``."""
         if dt > 0.0:
-            if dt != self._cached_dt:
+            if abs(dt - self._cached_dt) > 1e-9 * dt:  # same period up to rounding of t
                 identity = np.eye(self._a.shape[0])
                 self._lhs_inv = np.asarray(np.linalg.inv(identity - 0.5 * dt * self._a),
                                            dtype=np.float64)
