@@ -13,10 +13,16 @@ A node on the middleware seam like the others, in its own process::
   wall time, so a SIGKILL loses at most that (``boomstab reindex`` recovers the rest).
 - Bag time of a message: its ``header.stamp`` (or ``clock`` for rosgraph_msgs/Clock), i.e.
   simulation time, so a lockstep bag is deterministic; the node clock for unstamped types.
+- Start-up: the ``recorder/progress`` publisher is created only once every subscription has
+  matched its publishers (``publishers=N`` in the spec) and ``match_grace_s`` more have passed
+  (so the publishers have seen the recorder's readers too), or after ``match_timeout_s``. The
+  plant waits for that publisher before step 0, so step 0 is not published before the recorder
+  listens.
 - Flow control: ``recorder/progress`` (rosgraph_msgs/Clock) carries the stamp of the newest
-  step written on every ``step`` topic; the plant (``recorder_window_steps``) stays at most
-  that many steps ahead. Before the first step it carries -1 ns, published once every
-  subscription has matched a publisher (or after ``match_timeout_s``), meaning "ready".
+  step written on every ``step`` topic (-1 ns before the first: "ready"); the plant
+  (``recorder_window_steps``) stays at most that many steps ahead. It is re-sent every
+  ``report_period_s`` too, so a sample lost while the plant's reader was still matching cannot
+  stall the loop.
 - On stdout (for the bringup): ``recorder ready``, ``progress t=<s> messages=<n>`` lines every
   ``report_period_s`` of wall time while recording advances, and at the end
   ``recorded <n> messages`` with one ``count <topic> <n>`` line per topic.
@@ -87,7 +93,10 @@ class Recorder:
         match_timeout_s = node.declare_parameter(
             'match_timeout_s', 10.0, 'wall time to wait for every topic to have a publisher '
             'before reporting ready anyway [s]').value
-        progress_topic = node.declare_parameter(
+        self._match_grace_s = node.declare_parameter(
+            'match_grace_s', 0.5, 'wall time between all subscriptions matching and creating '
+            'the progress publisher [s]').value
+        self._progress_topic = node.declare_parameter(
             'progress_topic', 'recorder/progress', 'where the progress stamp is published').value
         if not bag_path:
             raise ParameterError(f'{node.get_fully_qualified_name()}: parameter bag_path: '
@@ -116,10 +125,10 @@ class Recorder:
         self._match_deadline = time.monotonic() + match_timeout_s
         self._last_stamp_ns: dict[str, int] = {}
         self._step_topics: list[str] = []
-        self._subscriptions: list[tuple[str, Any]] = []
+        self._subscriptions: list[tuple[TopicSpec, Any]] = []
         self.progress_ns: int | None = None
-        self._progress_pub = node.create_publisher(self._clock_type, progress_topic,
-                                                   _PROGRESS_QOS)
+        self._progress_pub: Any = None
+        self._matched_at: float | None = None
         for spec in self.specs:
             self._subscribe(spec)
         self._ready = False
@@ -137,7 +146,7 @@ class Recorder:
             history=History.KEEP_ALL)
         subscription = self.node.create_subscription(
             message_type(spec.msgtype), spec.name, self._writer_for(topic, spec), reader_qos)
-        self._subscriptions.append((spec.name, subscription))
+        self._subscriptions.append((spec, subscription))
         if spec.step:
             self._step_topics.append(topic)
 
@@ -157,34 +166,43 @@ class Recorder:
         return on_message
 
     # -- progress ----------------------------------------------------------------------
-    def _all_matched(self) -> bool:
-        counts = getattr(self.node, 'count_publishers', None)
-        if not callable(counts):  # rclpy: Node.count_publishers(topic) exists too
-            return True
-        return all(counts(name) > 0 for name, _ in self._subscriptions)
-
     def _unmatched(self) -> list[str]:
+        """Topics with fewer matched publishers than their spec asks for."""
         counts = getattr(self.node, 'count_publishers', None)
         if not callable(counts):
             return []
-        return [name for name, _ in self._subscriptions if counts(name) == 0]
+        return [spec.name for spec, _ in self._subscriptions
+                if counts(spec.name) < spec.publishers]
 
     def _publish_progress(self, stamp_ns: int) -> None:
         msg = self._clock_type()
         msg.clock.sec, msg.clock.nanosec = split_nanoseconds(stamp_ns)
         self._progress_pub.publish(msg)
 
+    def _become_ready(self) -> bool:
+        """Create the progress publisher once everything matched (see the module docstring)."""
+        now = time.monotonic()
+        missing = self._unmatched()
+        if missing and now <= self._match_deadline:
+            self._matched_at = None
+            return False
+        if not missing and self._matched_at is None:
+            self._matched_at = now
+        if not missing and now - (self._matched_at or now) < self._match_grace_s:
+            return False
+        if missing:
+            self._log.warning(f'too few publishers after the match timeout on '
+                              f'{", ".join(missing)}; recording anyway')
+        self._progress_pub = self.node.create_publisher(self._clock_type, self._progress_topic,
+                                                        _PROGRESS_QOS)
+        self._ready = True
+        print('recorder ready', flush=True)
+        self._publish_progress(READY_STAMP_NS)
+        return True
+
     def update_progress(self) -> None:
-        """Publish readiness once, then the newest step written on every step topic."""
-        if not self._ready:
-            if self._all_matched() or time.monotonic() > self._match_deadline:
-                missing = self._unmatched()
-                if missing:
-                    self._log.warning(f'no publisher yet on {", ".join(missing)}; '
-                                      'recording anyway')
-                self._ready = True
-                print('recorder ready', flush=True)
-                self._publish_progress(READY_STAMP_NS)
+        """Become ready once, then publish the newest step written on every step topic."""
+        if not self._ready and not self._become_ready():
             return
         if not self._last_stamp_ns:
             return
@@ -195,6 +213,9 @@ class Recorder:
 
     def report(self, *, force: bool = False) -> None:
         """Print a progress line (if anything changed) and flush the bag on the wall clock."""
+        if self._ready:  # heartbeat: a progress sample lost at start-up must not stall the plant
+            self._publish_progress(READY_STAMP_NS if self.progress_ns is None
+                                   else self.progress_ns)
         state = (self.progress_ns, self._received)
         if force or state != self._reported:
             self._reported = state

@@ -22,7 +22,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -80,8 +80,13 @@ class ChildExit:
         return f'{self.name} {how}; its last output:\n{tail}'
 
 
+LineHook = Callable[[str, str], None]
+"""Called as ``hook(child_name, line)`` for every output line (from a reader thread)."""
+
+
 class _Child:
-    def __init__(self, spec: ChildSpec, log_dir: Path, tail_lines: int, echo: bool) -> None:
+    def __init__(self, spec: ChildSpec, log_dir: Path, tail_lines: int, echo: bool,
+                 on_line: LineHook | None) -> None:
         self.spec = spec
         self.tail: collections.deque[str] = collections.deque(maxlen=tail_lines)
         self.log_path = log_dir / f'{spec.name}.log'
@@ -94,6 +99,7 @@ class _Child:
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1,
             start_new_session=True, preexec_fn=_die_with_parent)  # noqa: PLW1509
         self._echo = echo
+        self._on_line = on_line
         self._reader = threading.Thread(
             target=self._pump, name=f'log-{spec.name}', daemon=True)
         self._reader.start()
@@ -109,6 +115,11 @@ class _Child:
             self._log.flush()
             if self._echo:
                 print(f'[{self.spec.name}] {text}', file=sys.stderr, flush=True)
+            if self._on_line is not None:
+                try:
+                    self._on_line(self.spec.name, text)
+                except Exception:  # a faulty hook must not stop the log
+                    _LOG.exception('output hook failed on a line of %s', self.spec.name)
 
     def signal_group(self, signum: int) -> None:
         with contextlib.suppress(ProcessLookupError):
@@ -128,6 +139,7 @@ class Supervisor:
         tail_lines: How many last output lines to keep per child for reports.
         stop_timeout_s: How long each escalation step (SIGINT, SIGTERM) waits.
         echo: Also print children's output to stderr, prefixed with their name.
+        on_line: Called with (child name, line) for every line a child prints.
     """
 
     def __init__(
@@ -138,6 +150,7 @@ class Supervisor:
         tail_lines: int = 20,
         stop_timeout_s: float = 5.0,
         echo: bool = False,
+        on_line: LineHook | None = None,
     ) -> None:
         names = [spec.name for spec in specs]
         if len(set(names)) != len(names):
@@ -147,6 +160,7 @@ class Supervisor:
         self._tail_lines = tail_lines
         self._stop_timeout_s = stop_timeout_s
         self._echo = echo
+        self._on_line = on_line
         self._children: list[_Child] = []
         self._stopped = False
 
@@ -160,8 +174,8 @@ class Supervisor:
         self._log_dir.mkdir(parents=True, exist_ok=True)
         try:
             for spec in self._specs:
-                self._children.append(
-                    _Child(spec, self._log_dir, self._tail_lines, self._echo))
+                self._children.append(_Child(spec, self._log_dir, self._tail_lines,
+                                             self._echo, self._on_line))
                 _LOG.debug('started %s (pid %d)', spec.name, self._children[-1].process.pid)
         except OSError:
             self.stop()
@@ -181,26 +195,44 @@ class Supervisor:
         """Child name -> exit status (``None`` while running)."""
         return {child.spec.name: child.process.poll() for child in self._children}
 
+    def exited(self, name: str) -> ChildExit | None:
+        """How one child ended, or ``None`` while it runs."""
+        for child in self._children:
+            if child.spec.name == name:
+                returncode = child.process.poll()
+                if returncode is None:
+                    return None
+                child.finish()
+                return ChildExit(name=name, returncode=returncode, last_lines=tuple(child.tail))
+        raise KeyError(name)
+
+    def stop_children(self, names: Iterable[str]) -> dict[str, int]:
+        """Stop some children (SIGINT, SIGTERM, SIGKILL; each step waits ``stop_timeout_s``)."""
+        wanted = set(names)
+        group = [c for c in self._children if c.spec.name in wanted]
+        for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            running = [c for c in group if c.process.poll() is None]
+            if not running:
+                break
+            for child in running:
+                child.signal_group(signum)
+            deadline = time.monotonic() + self._stop_timeout_s
+            for child in running:
+                try:
+                    child.process.wait(timeout=max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    _LOG.warning('%s did not stop on %s', child.spec.name,
+                                 signal.Signals(signum).name)
+        for child in group:
+            child.signal_group(signal.SIGKILL)  # grandchildren left in the group
+            child.finish()
+        return {child.spec.name: child.process.wait() for child in group}
+
     def stop(self) -> dict[str, int]:
         """Stop every child (SIGINT, then SIGTERM, then SIGKILL) and return exit statuses."""
         if not self._stopped:
             self._stopped = True
-            for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-                running = [c for c in self._children if c.process.poll() is None]
-                if not running:
-                    break
-                for child in running:
-                    child.signal_group(signum)
-                deadline = time.monotonic() + self._stop_timeout_s
-                for child in running:
-                    try:
-                        child.process.wait(timeout=max(0.0, deadline - time.monotonic()))
-                    except subprocess.TimeoutExpired:
-                        _LOG.warning('%s did not stop on %s', child.spec.name,
-                                     signal.Signals(signum).name)
-            for child in self._children:
-                child.signal_group(signal.SIGKILL)  # grandchildren left in the group
-                child.finish()
+            self.stop_children(child.spec.name for child in self._children)
         return {child.spec.name: child.process.wait() for child in self._children}
 
     def tail(self, name: str) -> tuple[str, ...]:

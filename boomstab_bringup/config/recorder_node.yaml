@@ -23,4 +23,4 @@ recorder_node:
       - truth/chamber/piston/pressure sensor_msgs/msg/FluidPressure reliable 10 step
       - truth/chamber/rod/pressure sensor_msgs/msg/FluidPressure reliable 10 step
       - truth/boom_state boomstab_msgs/msg/BoomState reliable 10 step
-      - /diagnostics diagnostic_msgs/msg/DiagnosticArray reliable 10
+      - /diagnostics diagnostic_msgs/msg/DiagnosticArray reliable 10 publishers=3  # one per node

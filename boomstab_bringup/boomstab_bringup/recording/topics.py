@@ -1,6 +1,6 @@
 """Which topics a recording holds, as one-line specs a ROS parameter (a string array) can carry.
 
-A spec is ``"<topic> <type> [reliable|best_effort] [depth] [step]"``, for example
+A spec is ``"<topic> <type> [reliable|best_effort] [depth] [step] [publishers=N]"``, e.g.
 ``"work_port/extend/pressure sensor_msgs/msg/FluidPressure reliable 10 step"``:
 
 - ``topic``: ROS name; relative names resolve against the recorder's namespace;
@@ -9,7 +9,9 @@ A spec is ``"<topic> <type> [reliable|best_effort] [depth] [step]"``, for exampl
   its offered QoS; the recorder subscribes with the same reliability and keeps every sample);
   default ``reliable 10`` (rmw_qos_profile_default);
 - ``step``: the topic carries exactly one stamped message per lockstep step, so it takes part
-  in the recorder's progress (the newest step written on every such topic).
+  in the recorder's progress (the newest step written on every such topic);
+- ``publishers=N``: how many publishers the recorder waits for before it reports ready
+  (default 1; ``/diagnostics`` has one per node).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ class TopicSpec:
         reliable: The publisher offers RELIABLE (else BEST_EFFORT).
         depth: The publisher's KEEP_LAST history depth.
         step: One message per lockstep step (counts for the recorder's progress).
+        publishers: Publishers to wait for before recording starts.
     """
 
     name: str
@@ -41,6 +44,7 @@ class TopicSpec:
     reliable: bool = True
     depth: int = 10
     step: bool = False
+    publishers: int = 1
 
     def __post_init__(self) -> None:
         if not self.name or any(ch.isspace() for ch in self.name):
@@ -49,6 +53,8 @@ class TopicSpec:
             raise ValueError(f"msgtype: expected 'pkg/msg/Name', got {self.msgtype!r}")
         if self.depth < 1:
             raise ValueError(f'depth: must be >= 1, got {self.depth}')
+        if self.publishers < 1:
+            raise ValueError(f'publishers: must be >= 1, got {self.publishers}')
 
 
 def parse_topic_spec(text: str) -> TopicSpec:
@@ -61,10 +67,12 @@ def parse_topic_spec(text: str) -> TopicSpec:
     words = text.split()
     if len(words) < 2:
         raise ValueError(f"topic spec {text!r}: expected '<topic> <type> [reliable|"
-                         "best_effort] [depth] [step]'")
-    reliable, depth, step = True, 10, False
+                         "best_effort] [depth] [step] [publishers=N]'")
+    reliable, depth, step, publishers = True, 10, False, 1
     for word in words[2:]:
-        if word in _RELIABILITY:
+        if word.startswith('publishers=') and word[len('publishers='):].isdigit():
+            publishers = int(word[len('publishers='):])
+        elif word in _RELIABILITY:
             reliable = word == 'reliable'
         elif word == 'step':
             step = True
@@ -72,10 +80,10 @@ def parse_topic_spec(text: str) -> TopicSpec:
             depth = int(word)
         else:
             raise ValueError(f'topic spec {text!r}: unknown word {word!r} (expected reliable, '
-                             'best_effort, a depth or step)')
+                             'best_effort, a depth, step or publishers=N)')
     try:
         return TopicSpec(name=words[0], msgtype=normalize_type_name(words[1]),
-                         reliable=reliable, depth=depth, step=step)
+                         reliable=reliable, depth=depth, step=step, publishers=publishers)
     except ValueError as exc:
         raise ValueError(f'topic spec {text!r}: {exc}') from exc
 
@@ -100,4 +108,6 @@ def format_topic_spec(spec: TopicSpec) -> str:
              str(spec.depth)]
     if spec.step:
         words.append('step')
+    if spec.publishers != 1:
+        words.append(f'publishers={spec.publishers}')
     return ' '.join(words)
