@@ -4,7 +4,8 @@ Optionally a fake recorder: publishes ``recorder/progress`` (rosgraph_msgs/Clock
 newest stamp for which every recorded topic has arrived, after ``--delay-ms`` per update (a
 slow disk), and logs how far ahead of that progress the plant's ``/clock`` ran.
 
-    python node_observer.py --out FILE [--recorder] [--delay-ms 1] --ros-args -r __ns:=/boom
+    python node_observer.py --out FILE [--recorder] [--delay-ms 1] [--track plant] \
+        --ros-args -r __ns:=/boom
 """
 
 from __future__ import annotations
@@ -15,7 +16,14 @@ import sys
 import time
 from typing import Any
 
-from boomstab_middleware import DEFAULT_QOS, message_type, run_node, stamp_to_nanoseconds
+from boomstab_middleware import (
+    DEFAULT_QOS,
+    History,
+    QosProfile,
+    message_type,
+    run_node,
+    stamp_to_nanoseconds,
+)
 from boomstab_middleware.args import remove_ros_args
 from boomstab_middleware.nodekit import set_stamp_ns
 
@@ -34,6 +42,9 @@ TOPICS = {
     'controller/state': 'boomstab_msgs/msg/ControllerState',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
 }
+
+KEEP_ALL = QosProfile(history=History.KEEP_ALL)  # reliable, keep all: a lagging observer keeps all
+NODE_OUTPUTS = {'estimate', 'valve/command', 'controller/state'}
 
 
 def _fields(msg: Any) -> dict[str, Any]:
@@ -55,14 +66,13 @@ class Observer:
         self.recorder = options.recorder
         self.newest: dict[str, int] = {}
         self.progress_ns = -1
-        self.tracked = [topic for topic in TOPICS if topic not in ('/diagnostics',)]
-        self.progress_pub = (node.create_publisher(message_type('rosgraph_msgs/msg/Clock'),
-                                                   'recorder/progress', DEFAULT_QOS)
-                             if self.recorder else None)
+        skipped = {'/diagnostics'} | (NODE_OUTPUTS if options.track == 'plant' else set())
+        self.tracked = [topic for topic in TOPICS if topic not in skipped]
+        self.progress_pub: Any = None  # created once every topic has matched (see run)
         for topic, type_name in TOPICS.items():
             node.create_subscription(message_type(type_name), topic,
                                      lambda msg, topic=topic: self.on_message(topic, msg),
-                                     DEFAULT_QOS)
+                                     KEEP_ALL)
 
     def write(self, record: dict[str, Any]) -> None:
         self.out.write(json.dumps(record) + '\n')
@@ -82,7 +92,7 @@ class Observer:
             stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
             self.write({'topic': topic, 'stamp_ns': stamp_ns, **_fields(msg)})
         self.newest[topic] = max(stamp_ns, self.newest.get(topic, -1))
-        if self.recorder:
+        if self.progress_pub is not None:
             self.report_progress()
 
     def report_progress(self) -> None:
@@ -94,10 +104,21 @@ class Observer:
             self.progress_ns = written
             msg = message_type('rosgraph_msgs/msg/Clock')()
             set_stamp_ns(msg.clock, written)
-            assert self.progress_pub is not None
             self.progress_pub.publish(msg)
 
     def run(self) -> int:
+        """Wait until every topic has a matched writer, then (recorder) announce progress.
+
+        plant_node waits for a recorder/progress publisher before step 0, so creating it only
+        now means no sample of any topic is published before this process can receive it.
+        """
+        deadline = time.monotonic() + 30.0
+        while self.node.ok() and time.monotonic() < deadline and not all(
+                self.node.count_publishers(topic) >= 1 for topic in TOPICS):
+            self.node.spin_once(0.01)
+        if self.recorder:
+            self.progress_pub = self.node.create_publisher(
+                message_type('rosgraph_msgs/msg/Clock'), 'recorder/progress', DEFAULT_QOS)
         try:
             while self.node.ok():
                 self.node.spin_once(0.1)
@@ -111,6 +132,8 @@ def main() -> int:
     parser.add_argument('--out', required=True)
     parser.add_argument('--recorder', action='store_true')
     parser.add_argument('--delay-ms', type=float, default=0.0)
+    parser.add_argument('--track', choices=('all', 'plant'), default='all',
+                        help='topics that make a step "written": all, or only the plant\'s')
     options = parser.parse_args(remove_ros_args(sys.argv[1:]))
     ros_part = sys.argv[sys.argv.index('--ros-args'):] if '--ros-args' in sys.argv else []
     return run_node(lambda node: Observer(node, options), ros_part, node_name='observer')
