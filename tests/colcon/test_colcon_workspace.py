@@ -72,7 +72,8 @@ def test_setup_cfg_puts_scripts_where_ros2_run_looks() -> None:
         assert config['install']['install_scripts'] == f'$base/lib/{package}'
 
 
-def test_colcon_build_installs_every_executable(workspace_build: Any) -> None:
+def test_colcon_build_installs_every_executable(workspace_build: Any, clone: Path) -> None:
+    # compared with the clone that was built (the checkout may change meanwhile)
     result = workspace_build.result
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     install = workspace_build.install
@@ -80,10 +81,10 @@ def test_colcon_build_installs_every_executable(workspace_build: Any) -> None:
         prefix = install / package
         # ros2 pkg list / ros2 run find packages through AMENT_PREFIX_PATH's resource index
         marker = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / package
-        assert marker.read_bytes() == (REPO_ROOT / package / 'resource' / package).read_bytes()
+        assert marker.read_bytes() == (clone / package / 'resource' / package).read_bytes()
         assert (prefix / 'share' / package / 'package.xml').read_bytes() == (
-            REPO_ROOT / package / 'package.xml').read_bytes()
-        for config in (REPO_ROOT / package / 'config').glob('*.yaml'):
+            clone / package / 'package.xml').read_bytes()
+        for config in (clone / package / 'config').glob('*.yaml'):
             assert (prefix / 'share' / package / 'config' / config.name).is_file()
         # every console script of the package, from its installed entry points
         entry_points = configparser.ConfigParser(interpolation=None)

@@ -1,0 +1,107 @@
+"""An executable installed by `colcon build` runs as a node on the DDS backend.
+
+lib/boomstab_controller/controller_node, started from the install space (after
+`. install/setup.sh`, so the installed packages, their share/ config and message definitions
+are what it uses), in a namespace of its own with `--ros-args -r __ns:=... -p ...`. Two
+separate processes on the same backend drive it: one publishes operator commands, one
+listens to the valve commands. With no estimator running, the controller must fall back to the
+operator's command for every step. The expected values come from the controller core in this
+process, with the same shipped parameters.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+from typing import Any
+
+from boomstab_controller.core import Controller, load_controller_params
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+PEER = REPO_ROOT / 'tests' / 'interop' / 'backend_peer.py'  # seam-only node program
+VALVE_COMMAND = 'boomstab_msgs/msg/ValveCommand'
+FALLBACK = 2  # boomstab_msgs/msg/ValveCommand.FALLBACK
+# operator commands: (stamp sec, nanosec, u_operator [1]) one control step (1 ms) apart
+OPERATOR = [(0, 1_000_000, 0.0), (0, 2_000_000, 0.5), (0, 3_000_000, 1.0),
+            (0, 4_000_000, -0.25), (0, 5_000_000, -1.0)]
+
+
+def wait_for_line(path: Path, prefix: str, process: subprocess.Popen[str], timeout_s: float,
+                  ) -> None:
+    """Poll a process's stdout file until a line starts with `prefix`."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if any(line.startswith(prefix) for line in path.read_text().splitlines()):
+            return
+        if process.poll() is not None:
+            break
+        time.sleep(0.05)
+    raise AssertionError(f'no {prefix!r} from {process.args}: {path.read_text()[-2000:]}')
+
+
+def expected_valve_commands() -> list[list[Any]]:
+    """What the controller core answers to OPERATOR with no estimate (falls back)."""
+    core = Controller(load_controller_params())
+    rows = []
+    for sec, nanosec, u_operator in OPERATOR:
+        output = core.update(sec + nanosec * 1e-9, u_operator, None)
+        assert output.fallback
+        rows.append([sec, nanosec, '', output.u_valve, FALLBACK])
+    return rows
+
+
+def test_installed_controller_node_runs_on_the_dds_backend(
+    workspace_build: Any, installed: Any, tmp_path: Path,
+) -> None:
+    namespace = f'/colcon_{uuid.uuid4().hex[:8]}'
+    env = {**os.environ, 'BOOMSTAB_MIDDLEWARE': 'dds', 'PYTHONUNBUFFERED': '1',
+           'ROS_DOMAIN_ID': str(random.Random(uuid.uuid4().int).randrange(1, 230))}
+    for inherited in ('CYCLONEDDS_URI', 'BOOMSTAB_MSGS_PATH', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
+        env.pop(inherited, None)
+    executable = (workspace_build.install / 'boomstab_controller' / 'lib' /
+                  'boomstab_controller' / 'controller_node')
+    samples = tmp_path / 'operator.json'
+    samples.write_text(json.dumps([[s, n, '', u, 0] for s, n, u in OPERATOR]))
+    outputs = {name: tmp_path / f'{name}.out' for name in ('node', 'listener', 'operator')}
+    commands = {
+        'node': installed([
+            str(executable), '--ros-args', '-r', f'__ns:={namespace}',
+            '-p', 'lockstep:=false',  # answer each operator command at once ...
+            '-p', 'estimate_timeout_s:=0.001',  # ... as no estimate will come
+            '-p', 'valve_command_subscribers:=1']),
+        'listener': [sys.executable, str(PEER), 'subscribe', '--topic',
+                     f'{namespace}/valve/command', '--type', VALVE_COMMAND,
+                     '--count', str(len(OPERATOR))],
+        'operator': [sys.executable, str(PEER), 'publish', '--topic',
+                     f'{namespace}/operator/command', '--type', VALVE_COMMAND,
+                     '--samples', str(samples)],
+    }
+    processes: dict[str, subprocess.Popen[str]] = {}
+    try:
+        for name in ('node', 'listener', 'operator'):
+            with outputs[name].open('w') as stdout:
+                processes[name] = subprocess.Popen(
+                    commands[name], stdout=stdout, stderr=subprocess.STDOUT, text=True,
+                    env=env, stdin=subprocess.DEVNULL)
+            if name == 'listener':
+                wait_for_line(outputs[name], 'READY', processes[name], 20)
+        listener_status = processes['listener'].wait(timeout=40)
+        received = [json.loads(line.removeprefix('SAMPLE '))
+                    for line in outputs['listener'].read_text().splitlines()
+                    if line.startswith('SAMPLE ')]
+        assert listener_status == 0, {n: p.read_text()[-1500:] for n, p in outputs.items()}
+        assert received == expected_valve_commands()
+        processes['node'].send_signal(signal.SIGTERM)
+        assert processes['node'].wait(timeout=20) == 0, outputs['node'].read_text()
+    finally:
+        for process in processes.values():
+            if process.poll() is None:
+                process.kill()
+                process.wait(timeout=10)
