@@ -10,7 +10,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # nodes_support, inprocess_chain
 
-from nodes_support import NodeLauncher, random_domain_id
+from nodes_support import NodeLauncher, random_domain_id  # type: ignore[import-not-found]
 
 
 @pytest.fixture

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import os
 import random
-import signal
 import subprocess
 import sys
 import tempfile
@@ -72,22 +71,21 @@ class NodeProcess:
                                  f'{self.stderr()}') from None
 
     def kill(self) -> None:
+        """SIGKILL (a crash: no goodbye on the wire)."""
         self.process.kill()
         self.process.wait()
 
-    def stop(self) -> int:
+    def close(self) -> int:
+        """SIGTERM, SIGKILL after 10 s; close the stderr file; return the exit status."""
         if self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
-            try:
-                self.process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
-        return self.process.returncode
-
-    def close(self) -> None:
-        self.stop()
+            self.process.terminate()
+        try:
+            status = self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            status = self.process.returncode
         self._stderr.close()
+        return status
 
 
 class NodeLauncher:
