@@ -48,6 +48,7 @@ estimator_node:
     switch_blend_time_s: 0.02         # s, bumpless hand-over between pressure sources (reasoning: ~2 boom periods / pi)
     # --- modes (Section 4.1)
     command_deadband: 0.01            # 1, |U_cmd| <= 1 % counts as zero (reasoning)
+    valve_deadband: 0.01              # 1, spool open > 1 % (1.9e-6 m^3/s) moves the boom: no rest (reasoning)
     rest_settle_time_s: 1.0           # s, earliest rest after a stop; Table 6 settles within 0.73 s (seed)
     rest_steady_band_pa: 5.0e4        # Pa, 0.5 bar between fast and slow port low-passes (reasoning)
     rest_fast_filter_rad_s: 50.0      # rad/s, fast low-pass for the steadiness test (reasoning)

@@ -4,7 +4,8 @@ import math
 
 from boomstab_estimator.core.modes import EstimatorMode, ModeTracker, ModeTrackerSettings
 
-SETTINGS = ModeTrackerSettings(command_deadband=0.01, rest_settle_time_s=0.5,
+SETTINGS = ModeTrackerSettings(command_deadband=0.01, valve_deadband=0.01,
+                               rest_settle_time_s=0.5,
                                rest_steady_band_pa=0.5e5, rest_fast_filter_rad_s=50.0,
                                rest_slow_filter_rad_s=5.0)
 
@@ -47,3 +48,18 @@ def test_oscillating_pressures_delay_rest_and_a_disturbance_leaves_it():
     assert set(modes[1:first_rest]) == {EstimatorMode.STOP_AFTER_RETRACTION}
     kicked = run(tracker, [0.0] * 200, pressure=lambda t: (120e5, 3e5), t0=3.001)
     assert kicked[-1] == EstimatorMode.STOP_AFTER_RETRACTION
+
+
+def test_a_valve_held_open_at_zero_command_is_no_rest():
+    tracker = ModeTracker(SETTINGS)
+    # Before any operator motion a controller opens the valve (retract side): that is a motion.
+    assert tracker.update(0.0, 0.0, 80e5, 3e5, 0.0, valve_opening=-0.2) == (
+        EstimatorMode.STOP_AFTER_RETRACTION)
+    assert tracker.last_motion == EstimatorMode.RETRACTION
+    modes = [tracker.update(k * 1e-3, 0.0, 80e5, 3e5, 1e-3, valve_opening=0.05)
+             for k in range(1, 2000)]
+    assert EstimatorMode.REST not in modes  # the valve keeps moving the boom
+    modes = [tracker.update(2.0 + k * 1e-3, 0.0, 80e5, 3e5, 1e-3, valve_opening=0.0)
+             for k in range(1000)]
+    assert modes[400] == EstimatorMode.STOP_AFTER_RETRACTION  # settle time restarted
+    assert modes[-1] == EstimatorMode.REST

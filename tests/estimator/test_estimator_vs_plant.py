@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -125,6 +126,27 @@ def test_other_loads_after_the_first_motion(name):
     extension = (record.t >= 2.0) & (record.t <= 10.0)
     error = record.estimator['x_hat'][extension] - record.signals['position'][extension]
     assert np.max(np.abs(error)) <= 2e-3
+
+
+class Dither:
+    """Stands in for a controller: u_valve = u_operator + 0.2 sin(2 pi 2 t), also at stops."""
+
+    def update(self, t, u_operator, estimate):
+        del estimate
+        return SimpleNamespace(u_valve=max(-1.0, min(1.0, u_operator
+                                                     + 0.2 * math.sin(4.0 * math.pi * t))))
+
+
+def test_valve_command_differing_from_the_operator_command():
+    # A correction moves the boom while the operator's command is zero (before the first motion
+    # and at every stop): the estimator must follow it through u_valve.
+    scenario = load_scenario(scenario_dir() / 'start_stop.yaml')
+    record = run_closed_loop(scenario, plant_params=load_plant_params(),
+                             estimator=Estimator(load_estimator_params()), controller=Dither())
+    assert np.max(np.abs(record['u_valve'] - record['u_operator'])) > 0.15
+    block = accuracy(record)
+    met = targets_met(block, p_chamber_max_pa=largest_chamber_pressure(record))
+    assert all(met.values()), block
 
 
 def test_x_error_follows_the_true_oscillation():

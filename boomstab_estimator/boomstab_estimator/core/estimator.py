@@ -82,6 +82,7 @@ class Estimator:
         p = params
         self._modes = ModeTracker(ModeTrackerSettings(
             command_deadband=p.command_deadband,
+            valve_deadband=p.valve_deadband,
             rest_settle_time_s=p.rest_settle_time_s,
             rest_steady_band_pa=p.rest_steady_band_pa,
             rest_fast_filter_rad_s=p.rest_fast_filter_rad_s,
@@ -227,14 +228,13 @@ class Estimator:
         p_we = _low_pass(self._p_work_extend, float(p_work_extend), p.pressure_filter_rad_s, dt)
         p_wr = _low_pass(self._p_work_retract, float(p_work_retract), p.pressure_filter_rad_s,
                          dt)
-        mode = self._modes.update(t, u_operator, p_we, p_wr, dt)
+        # Valve flows (Eqs. 1-3, 16), trapezoidal over the step.
+        spool = self._spool.step(u_valve, dt)
+        mode = self._modes.update(t, u_operator, p_we, p_wr, dt, valve_opening=spool)
         sources = chamber_sources(
             mode, self._modes.stop_mode_equations(),
             stop_after_retraction_piston=self._retraction_sources[0],
             stop_after_retraction_rod=self._retraction_sources[1])
-
-        # Valve flows (Eqs. 1-3, 16), trapezoidal over the step.
-        spool = self._spool.step(u_valve, dt)
         q_extend, q_retract = valve_flows(
             spool, p_work_extend=p_we, p_work_retract=p_wr,
             valve_max_flow_m3s=p.valve_max_flow_m3s, compensator_dp_pa=p.compensator_dp_pa,

@@ -6,7 +6,9 @@ corrections would otherwise flip the mode around a stop):
 * ``EXTENSION`` while ``U_cmd > +deadband`` (Section 4.1.1, Eqs. 19-21),
 * ``RETRACTION`` while ``U_cmd < -deadband`` (Eqs. 22-23),
 * ``STOP_AFTER_EXTENSION`` / ``STOP_AFTER_RETRACTION`` once ``|U_cmd| <= deadband``, keeping
-  which motion came last (Section 4.1.2, Eqs. 24-27),
+  which motion came last (Section 4.1.2, Eqs. 24-27); a controller holding the valve open
+  (``|x_v| > valve_deadband``) while the operator's command is zero keeps a stop mode (and,
+  before any motion, creates the memory of one in the valve's direction),
 * ``REST`` when a stop has lasted ``rest_settle_time_s`` AND both work-port pressures are
   steady: the envelope (peak hold decaying at the slow filter's rate) of the gap between a fast
   and a slow first-order low-pass of each port stays within ``rest_steady_band_pa``. A
@@ -38,6 +40,7 @@ class ModeTrackerSettings:
     """The few numbers the mode logic needs (taken from EstimatorParams)."""
 
     command_deadband: float
+    valve_deadband: float
     rest_settle_time_s: float
     rest_steady_band_pa: float
     rest_fast_filter_rad_s: float
@@ -73,7 +76,7 @@ class ModeTracker:
         return all(envelope <= band for envelope in self._envelope)
 
     def update(self, t: float, u_operator: float, p_work_extend: float,
-               p_work_retract: float, dt: float) -> EstimatorMode:
+               p_work_retract: float, dt: float, *, valve_opening: float = 0.0) -> EstimatorMode:
         """Advance the mode logic by one sample.
 
         Args:
@@ -82,6 +85,9 @@ class ModeTracker:
             p_work_extend: P_we (Pa abs), possibly pre-filtered.
             p_work_retract: P_wr (Pa abs), possibly pre-filtered.
             dt: Time since the previous accepted sample (s), 0 on the first.
+            valve_opening: Spool position (fraction). While the operator's command is zero, a
+                valve held open by a controller moves the boom: that is no REST (the stop's
+                settle time restarts), and before any operator motion it counts as one.
         """
         s = self._settings
         if self._fast is None:
@@ -104,9 +110,16 @@ class ModeTracker:
         elif u_operator < -s.command_deadband:
             self.mode = self.last_motion = EstimatorMode.RETRACTION
             self._t_stop = None
-        elif self.last_motion is None:
-            self.mode = EstimatorMode.REST
         else:
+            valve_moves = abs(valve_opening) > s.valve_deadband
+            if valve_moves:
+                if self.last_motion is None:
+                    self.last_motion = (EstimatorMode.EXTENSION if valve_opening > 0
+                                        else EstimatorMode.RETRACTION)
+                self._t_stop = t
+            if self.last_motion is None:
+                self.mode = EstimatorMode.REST
+                return self.mode
             if self._t_stop is None:
                 self._t_stop = t
             stop_mode = (EstimatorMode.STOP_AFTER_EXTENSION

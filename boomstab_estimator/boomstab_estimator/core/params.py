@@ -77,6 +77,7 @@ class EstimatorParams:
     switch_blend_time_s: float = 0.02  # s, bumpless hand-over between pressure sources
     # --- modes (Section 4.1)
     command_deadband: float = 0.01  # fraction, |U_cmd| below this counts as 0 (reasoning)
+    valve_deadband: float = 0.01  # fraction, |x_v| above this moves the boom (reasoning)
     rest_settle_time_s: float = 1.0  # s after a stop before rest may start (reasoning)
     rest_steady_band_pa: float = 0.5e5  # Pa, |fast - slow low-pass| of both ports (reasoning)
     rest_fast_filter_rad_s: float = 50.0  # rad/s, fast low-pass of the port pressures
@@ -135,6 +136,8 @@ class EstimatorParams:
             raise ValueError(f'initial_pressure_source: must be one of {_INITIAL_SOURCES}')
         if self.command_deadband >= 1.0:
             raise ValueError('command_deadband: must be below 1')
+        if self.valve_deadband >= 1.0:
+            raise ValueError('valve_deadband: must be below 1')
         if self.rest_slow_filter_rad_s >= self.rest_fast_filter_rad_s:
             raise ValueError('rest_slow_filter_rad_s: must be below rest_fast_filter_rad_s')
         if self.p_work_valid_min_abs_pa >= self.p_work_valid_max_abs_pa:
@@ -174,7 +177,7 @@ _SIGNED = frozenset({'x_error_min_m', 'x_error_max_m', 'dx_error_min_m_s', 'dx_e
 _MAY_BE_ZERO = frozenset({
     'spool_wn_rad_s', 'spool_full_stroke_time_s', 'line_volume_extend_m3',
     'line_volume_retract_m3', 'r1_pa_s_m3', 'r2_pa_s_m3', 'r_trans_extend_pa_s_m3',
-    'r_trans_retract_pa_s_m3', 'switch_blend_time_s', 'command_deadband', 'rest_settle_time_s',
+    'r_trans_retract_pa_s_m3', 'switch_blend_time_s', 'command_deadband', 'valve_deadband', 'rest_settle_time_s',
     'initial_position_m', 'pressure_filter_rad_s', 'rest_steady_band_pa',
     'velocity_filter_rad_s', 'meter_out_gain_ratio', 'static_correction_time_s',
 })
