@@ -104,6 +104,7 @@ class BringupOptions:
         domain_id: ROS_DOMAIN_ID for the nodes; ``None``: inherit the environment.
         startup_timeout_s: Wall time allowed until the recorder reports progress.
         progress: Show progress on stderr.
+        parameters: Extra ``-p`` overrides per node: ``{'plant_node': ('step_timeout_s:=2',)}``.
     """
 
     scenario: Path | None = None
@@ -114,6 +115,7 @@ class BringupOptions:
     domain_id: int | None = None
     startup_timeout_s: float = 90.0
     progress: bool = True
+    parameters: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
@@ -124,6 +126,13 @@ class BringupOptions:
                              f'got {self.backend!r}')
         if self.domain_id is not None and not 0 <= self.domain_id <= 232:
             raise ValueError(f'domain_id: must be in [0, 232], got {self.domain_id}')
+        for node, values in self.parameters.items():
+            if node not in NODE_MODULES:
+                raise ValueError(f'parameters: unknown node {node!r} (one of '
+                                 f'{", ".join(NODE_MODULES)})')
+            bad = [value for value in values if ':=' not in value]
+            if bad:
+                raise ValueError(f"parameters: {node}: expected 'name:=value', got {bad[0]!r}")
         if not self.startup_timeout_s > 0:
             raise ValueError(f'startup_timeout_s: must be > 0, got {self.startup_timeout_s}')
 
@@ -165,7 +174,8 @@ def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
     overrides = {
         RECORDER: [f'bag_path:={bag}'],
         'estimator_node': [f'lockstep:={lockstep}'],
-        'controller_node': [f'mode:={options.controller}', f'lockstep:={lockstep}'],
+        # Quoted: YAML reads a bare 'off' as false (rcl too).
+        'controller_node': [f'mode:="{options.controller}"', f'lockstep:={lockstep}'],
         PLANT: [f'scenario_file:={_scenario_path(options)}', f'lockstep:={lockstep}'],
     }
     env = {'BOOMSTAB_MIDDLEWARE': options.backend, 'PYTHONUNBUFFERED': '1'}
@@ -175,7 +185,7 @@ def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
     for name, module in NODE_MODULES.items():
         argv = [sys.executable, '-m', module, '--ros-args', '-r', f'__ns:={NAMESPACE}',
                 '--params-file', str(own_files[name]), '--params-file', bringup_file]
-        for override in overrides[name]:
+        for override in (*overrides[name], *options.parameters.get(name, ())):
             argv += ['-p', override]
         specs.append(ChildSpec(name=name, argv=argv, env=env))
     return specs
@@ -410,14 +420,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'rclpy (needs a sourced ROS 2 Jazzy)')
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID for the nodes (default: inherited, else 0)')
+    parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
+                        help='extra parameter for one node, e.g. plant_node:step_timeout_s:=2 '
+                             '(repeatable)')
     parser.add_argument('--quiet', action='store_true', help='no progress display')
 
 
 def options_from_args(args: argparse.Namespace) -> BringupOptions:
-    """The options of a parsed command line."""
+    """The options of a parsed command line.
+
+    Raises:
+        ValueError: A bad option value (the message names it).
+    """
+    parameters: dict[str, tuple[str, ...]] = {}
+    for text in args.param:
+        node, sep, value = text.partition(':')
+        if not sep:
+            raise ValueError(f"--param {text!r}: expected 'NODE:NAME:=VALUE'")
+        parameters[node] = (*parameters.get(node, ()), value)
     return BringupOptions(scenario=args.scenario, controller=args.controller, out=args.out,
                           realtime=args.realtime, backend=args.backend,
-                          domain_id=args.domain_id, progress=not args.quiet)
+                          domain_id=args.domain_id, progress=not args.quiet,
+                          parameters=parameters)
 
 
 def run(args: argparse.Namespace) -> int:
