@@ -177,7 +177,8 @@ _SIGNED = frozenset({'x_error_min_m', 'x_error_max_m', 'dx_error_min_m_s', 'dx_e
 _MAY_BE_ZERO = frozenset({
     'spool_wn_rad_s', 'spool_full_stroke_time_s', 'line_volume_extend_m3',
     'line_volume_retract_m3', 'r1_pa_s_m3', 'r2_pa_s_m3', 'r_trans_extend_pa_s_m3',
-    'r_trans_retract_pa_s_m3', 'switch_blend_time_s', 'command_deadband', 'valve_deadband', 'rest_settle_time_s',
+    'r_trans_retract_pa_s_m3', 'switch_blend_time_s', 'command_deadband', 'valve_deadband',
+    'rest_settle_time_s',
     'initial_position_m', 'pressure_filter_rad_s', 'rest_steady_band_pa',
     'velocity_filter_rad_s', 'meter_out_gain_ratio', 'static_correction_time_s',
 })
