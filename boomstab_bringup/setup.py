@@ -1,4 +1,4 @@
-"""ament_python package boomstab_bringup: Bringup, recording, replay, reports and the boomstab command line."""
+"""ament_python package boomstab_bringup."""
 
 from glob import glob
 

@@ -1,4 +1,4 @@
-"""ament_python package boomstab_controller: Fuzzy gain-scheduled PD controller for boom stabilisation (Jose et al. 2025, Section 5)."""
+"""ament_python package boomstab_controller."""
 
 from glob import glob
 
@@ -19,7 +19,7 @@ setup(
     zip_safe=True,
     maintainer='boomstab developers',
     maintainer_email='boomstab@example.com',
-    description='Fuzzy gain-scheduled PD controller for boom stabilisation (Jose et al. 2025, Section 5)',
+    description='Fuzzy gain-scheduled PD controller for boom stabilisation (seed Sec. 5)',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,4 +1,4 @@
-"""ament_python package boomstab_estimator: Chamber pressure, position and oscillation estimation from work-port pressures (Jose et al. 2025, Section 4)."""
+"""ament_python package boomstab_estimator."""
 
 from glob import glob
 
@@ -19,7 +19,7 @@ setup(
     zip_safe=True,
     maintainer='boomstab developers',
     maintainer_email='boomstab@example.com',
-    description='Chamber pressure, position and oscillation estimation from work-port pressures (Jose et al. 2025, Section 4)',
+    description='Chamber pressure, position and x_error from work-port pressures (seed Sec. 4)',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

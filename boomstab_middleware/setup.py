@@ -1,4 +1,4 @@
-"""ament_python package boomstab_middleware: Middleware seam for boomstab nodes: rclpy where it imports, a ROS-free Cyclone DDS backend that speaks the ROS 2 Jazzy wire format, and ROS-style parameter files."""
+"""ament_python package boomstab_middleware."""
 
 from glob import glob
 
@@ -23,7 +23,7 @@ setup(
     zip_safe=True,
     maintainer='boomstab developers',
     maintainer_email='boomstab@example.com',
-    description='Middleware seam for boomstab nodes: rclpy where it imports, a ROS-free Cyclone DDS backend that speaks the ROS 2 Jazzy wire format, and ROS-style parameter files',
+    description='Middleware seam: rclpy, or ROS-free Cyclone DDS on the Jazzy wire format',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,4 +1,4 @@
-"""ament_python package boomstab_sim: Hydraulic excavator boom plant: pump, relief, pressure-compensated valve, dual counterbalance valves, cylinder and boom."""
+"""ament_python package boomstab_sim."""
 
 from glob import glob
 
@@ -20,7 +20,7 @@ setup(
     zip_safe=True,
     maintainer='boomstab developers',
     maintainer_email='boomstab@example.com',
-    description='Hydraulic excavator boom plant: pump, relief, pressure-compensated valve, dual counterbalance valves, cylinder and boom',
+    description='Hydraulic excavator boom plant and the paper scenario (Jose et al. 2025)',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,0 +1,1 @@
+"""Bringup, recording, replay, reports and the ``boomstab`` command line."""
