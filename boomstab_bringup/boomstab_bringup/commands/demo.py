@@ -1,0 +1,102 @@
+"""``boomstab demo --out DIR`` (``make demo``): the paper scenario end to end, with a report.
+
+1. the bringup twice on the paper scenario (seed Figure 14), DDS backend, lockstep: no control
+   (``DIR/no_control``) and fuzzy PD (``DIR/fuzzy_pd``), each a bag, logs and metrics.json;
+2. both bags through ``boomstab replay`` (``DIR/replay/<run>``: bag with the replayed
+   estimates, accuracy.json);
+3. ``DIR/report.md`` with Table 6 beside the paper, the Figures 15-20 (``DIR/figures``), the
+   bags and their sizes; ``DIR/demo.json`` with the wall time of each stage.
+
+Re-running replaces exactly those entries of DIR (nothing else in DIR is touched).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from boomstab_bringup import cli
+from boomstab_bringup.bringup import BringupOptions, run_bringup
+from boomstab_bringup.report import ReportRun, write_report
+
+NAME = 'demo'
+HELP = ('run the bringup on the paper scenario without control and with fuzzy PD, replay the '
+        'bags, write DIR/report.md')
+
+RUNS = (('No control', 'off', 'no_control'), ('Fuzzy PD', 'fuzzy_pd', 'fuzzy_pd'))
+OUTPUTS = ('no_control', 'fuzzy_pd', 'replay', 'figures', 'report.md', 'demo.json')
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register the options of ``boomstab demo``."""
+    parser.add_argument('--out', type=Path, default=Path('out/demo'),
+                        help='output folder (default out/demo)')
+    parser.add_argument('--scenario', type=Path, default=None,
+                        help='scenario YAML (default: the paper profile, seed Figure 14)')
+    parser.add_argument('--domain-id', type=int, default=None,
+                        help='ROS_DOMAIN_ID for the nodes (default: inherited, else 0)')
+    parser.add_argument('--quiet', action='store_true', help='no progress display')
+
+
+def _clean(out: Path) -> None:
+    for name in OUTPUTS:
+        path = out / name
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the demo; 0 when every stage succeeded."""
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    _clean(out)
+    stages: dict[str, float] = {}
+    started = time.monotonic()
+    runs = []
+    for label, controller, folder in RUNS:
+        print(f'== bringup: {label} (controller {controller}, DDS, lockstep) -> {out / folder}',
+              flush=True)
+        stage = time.monotonic()
+        result = run_bringup(BringupOptions(
+            scenario=args.scenario, controller=controller, out=out / folder, backend='dds',
+            domain_id=args.domain_id, progress=not args.quiet))
+        stages[f'bringup_{folder}_s'] = round(time.monotonic() - stage, 2)
+        if result.status != 0:
+            print(f'demo: bringup {label} failed: {result.message}', file=sys.stderr)
+            return result.status
+        runs.append(ReportRun(label=label, controller=controller, run_dir=out / folder,
+                              replay_dir=out / 'replay' / folder))
+    for run_info in runs:
+        assert run_info.replay_dir is not None
+        print(f'== boomstab replay {run_info.run_dir / "bag"} --out {run_info.replay_dir}',
+              flush=True)
+        stage = time.monotonic()
+        status = cli.main(['replay', str(run_info.run_dir / 'bag'),
+                           '--out', str(run_info.replay_dir)])
+        stages[f'replay_{run_info.run_dir.name}_s'] = round(time.monotonic() - stage, 2)
+        if status != 0:
+            print(f'demo: replay of {run_info.run_dir / "bag"} failed', file=sys.stderr)
+            return status
+    stage = time.monotonic()
+    scenario_name = args.scenario.stem if args.scenario is not None else 'paper'
+    report = write_report(out, runs, scenario_name=scenario_name)
+    stages['report_s'] = round(time.monotonic() - stage, 2)
+    stages['total_s'] = round(time.monotonic() - started, 2)
+    (out / 'demo.json').write_text(json.dumps({'wall_time': stages}, indent=2) + '\n',
+                                   encoding='utf-8')
+    print(f'\ndemo done in {stages["total_s"]:.0f} s:')
+    print(f'  report     {report}')
+    print(f'  figures    {out / "figures"}')
+    for run_info in runs:
+        print(f'  {run_info.label:<10s} bag {run_info.run_dir / "bag"}, metrics '
+              f'{run_info.run_dir / "metrics.json"}, logs {run_info.run_dir / "logs"}')
+        assert run_info.replay_dir is not None
+        print(f'  {"":<10s} replay {run_info.replay_dir / "bag"}, accuracy '
+              f'{run_info.replay_dir / "accuracy.json"}')
+    return 0
