@@ -53,7 +53,8 @@ __all__ = [
 T = TypeVar('T')
 U = TypeVar('U')
 
-_KEY_COMMENT = re.compile(r'^\s+([A-Za-z_][A-Za-z0-9_]*)\s*:\s*[^#\s][^#]*#\s*(.+?)\s*$')
+_KEY_COMMENT = re.compile(
+    r'''^\s+([A-Za-z_][A-Za-z0-9_]*)\s*:\s*(?:'[^']*'|"[^"]*"|[^#\s'"][^#]*?)\s+#\s*(.+?)\s*$''')
 
 
 def yaml_value_comments(path: str | Path) -> dict[str, str]:
