@@ -10,11 +10,13 @@ from pathlib import Path
 
 from boomstab_middleware.paramfile import ConfigError
 from boomstab_sim.core.calibration import (
+    CalibrationResult,
     FitParameter,
     calibrate,
     default_fit_parameters,
     evaluate,
     residual_table,
+    short_summary,
 )
 from boomstab_sim.core.params import PlantParams, default_plant_param_path, load_plant_params
 
@@ -86,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     start_path = args.start if args.start is not None else default_plant_param_path()
     start = load_plant_params(start_path)
     fit = _parse_fit(args.fit)
+    names = [p.name for p in fit] + ['static_friction_n']
     print(f'starting point: {start_path}')
     result = evaluate(start)
     print(residual_table(result))
@@ -94,8 +97,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     began = time.monotonic()
 
-    def progress(cost: float, params: PlantParams) -> None:
-        print(f'  [{time.monotonic() - began:6.0f} s] cost {cost:.4f}', flush=True)
+    def progress(cost: float, params: PlantParams, step: CalibrationResult) -> None:
+        print(f'  [{time.monotonic() - began:6.0f} s] cost {cost:.4f}: {short_summary(step)}',
+              flush=True)
+        if args.out is not None:  # keep the best point so far on disk
+            write_param_file(start_path, args.out, params, names)
 
     fitted, result = calibrate(start, fit=fit, method=args.method,
                                time_limit_s=args.time_limit, seed=args.seed, progress=progress)
@@ -105,7 +111,6 @@ def run(args: argparse.Namespace) -> int:
     print(residual_table(result))
     print(f'cost {result.cost():.4f}')
     if args.out is not None:
-        write_param_file(start_path, args.out, fitted,
-                         [p.name for p in fit] + ['static_friction_n'])
+        write_param_file(start_path, args.out, fitted, names)
         print(f'wrote {args.out}')
     return 0

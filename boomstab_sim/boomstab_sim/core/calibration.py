@@ -37,6 +37,7 @@ __all__ = [
     'default_fit_parameters',
     'evaluate',
     'residual_table',
+    'short_summary',
 ]
 
 Array = npt.NDArray[np.float64]
@@ -241,6 +242,7 @@ def default_fit_parameters() -> tuple[FitParameter, ...]:
         FitParameter(name='work_port_volume_m3', low=2e-5, high=5e-4),
         FitParameter(name='cbv_rod_span_pa', low=5e5, high=150e5),
         FitParameter(name='valve_max_flow_m3s', low=1.5e-4, high=2.05e-4),
+        FitParameter(name='meter_out_gain_ratio', low=0.2, high=2.0),
     )
 
 
@@ -258,7 +260,7 @@ def calibrate(
     method: str = 'nelder-mead',
     time_limit_s: float = 600.0,
     seed: int = 0,
-    progress: Callable[[float, PlantParams], None] | None = None,
+    progress: Callable[[float, PlantParams, CalibrationResult], None] | None = None,
 ) -> tuple[PlantParams, CalibrationResult]:
     """Refit ``fit`` parameters of ``start`` to Tables 5-6 within ``time_limit_s``.
 
@@ -269,7 +271,7 @@ def calibrate(
             ``start`` seeds the population).
         time_limit_s: Wall-clock budget; the best point so far is returned when it runs out.
         seed: Random seed of differential evolution.
-        progress: Called with (cost, params) at each improvement.
+        progress: Called with (cost, params, result) at each improvement.
 
     Raises:
         ValueError: Unknown method, or a start value outside its bounds.
@@ -295,12 +297,13 @@ def calibrate(
             params = _with_vector(start, fit, z)
         except ValueError:
             return 1e6
-        cost = evaluate(params).cost()
+        result = evaluate(params)
+        cost = result.cost()
         if cost < float(best['cost']):  # type: ignore[arg-type]
             best['cost'] = cost
             best['z'] = z.copy()
             if progress is not None:
-                progress(cost, params)
+                progress(cost, params, result)
         if time.monotonic() > deadline:
             raise _TimeUpError
         return cost
@@ -331,6 +334,15 @@ def _initial_simplex(z0: Array, lower: Array, upper: Array) -> Array:
         step = 0.15 if z0[i] + 0.15 <= upper[i] else -0.15
         simplex[i + 1, i] = float(np.clip(z0[i] + step, lower[i], upper[i]))
     return simplex
+
+
+def short_summary(result: CalibrationResult) -> str:
+    """One line: overshoot/settling per event, wn, zeta, targets met, constraint figures."""
+    events = ' '.join(f'{e.overshoot_pct:5.1f}%/{e.settling_time_s:4.2f}s' for e in result.events)
+    met = sum(t.met for t in result.targets())
+    return (f'{events} wn {result.wn_rad_s:5.1f} zeta {result.zeta:.3f} met {met}/10 '
+            f'x {1e3 * result.min_position_m:.0f}-{1e3 * result.max_position_m:.0f} mm '
+            f'pmin {result.min_pressure_abs_pa / 1e5:.2f} bar')
 
 
 def residual_table(result: CalibrationResult) -> str:

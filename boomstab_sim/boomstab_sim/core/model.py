@@ -266,7 +266,7 @@ def rhs_frozen_beta(x: Array, u: float, params: Array, factors: Array) -> Array:
     open_rod = cbv_opening(x[S_PE2], params[P_CBV2_CRACK], params[P_CBV2_SPAN])
     q1 = link_flow(x[S_PWE], x[S_P1], open_piston, params[P_R_EXT], params)
     q2 = link_flow(x[S_PWR], x[S_P2], open_rod, params[P_R_RET], params)
-    # Chambers, Eqs. 30-33, with internal leakage Q_iL (Eq. 12) from piston to rod side.
+    # Chambers, Eqs. 30-33, with internal leakage Q_iL (Eq. 13) from piston to rod side.
     stroke = params[P_STROKE]
     position = min(max(x[S_X], 0.0), stroke)
     v1 = params[P_V1_DEAD] + params[P_A1] * position

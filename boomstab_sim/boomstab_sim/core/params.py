@@ -78,7 +78,7 @@ class PlantParams:
     cavitation_pressure_abs_pa: float = 2e4  # Pa abs, air-release floor (reasoning)
     cavitation_knee_pa: float = 5e4  # Pa, bulk modulus falls to 63 % this far above the floor
     cavitation_time_constant_s: float = 1e-3  # s, restoring time below the floor (regularisation)
-    internal_leakage_m3_s_pa: float = 0.0  # m^3/(s Pa), Q_iL of Eq. 12, neglected (seed)
+    internal_leakage_m3_s_pa: float = 0.0  # m^3/(s Pa), Q_iL of Eq. 13, neglected (seed)
     # --- boom: equivalent inertia, gravity, friction, end stops (Eq. 11)
     mass_eff_kg: float = 1123.0  # kg, m_eff at mid-stroke (calibration)
     mass_position_slope: float = 0.0  # fraction of m_eff per stroke, m_eff(x) (reasoning)
