@@ -33,4 +33,4 @@ RUN source "/opt/ros/$ROS_DISTRO/setup.bash" \
 
 ENV BOOMSTAB_MIDDLEWARE=rclpy
 ENTRYPOINT ["/ws/src/boomstab/docker/entrypoint.sh"]
-CMD ["ros2", "run", "boomstab_bringup", "bringup", "--out", "/out"]
+CMD ["ros2", "run", "boomstab_bringup", "bringup", "--backend", "rclpy", "--out", "/out"]

@@ -14,10 +14,10 @@ Only a ROS 2 machine shows the rest (rosidl for boomstab_msgs, rclpy, the image 
 
 from __future__ import annotations
 
+import argparse
 import ast
 import importlib.metadata
 import re
-import shlex
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -25,6 +25,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+from boomstab_bringup import bringup
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DOCKER = REPO_ROOT / 'docker'
@@ -177,10 +179,15 @@ def test_compose_runs_the_three_nodes_on_one_domain(workspace_build: Any) -> Non
         assert node_name in yaml.safe_load(installed.read_text(encoding='utf-8'))
 
 
-def test_default_command_runs_the_bringup(dockerfile: Any, workspace_build: Any) -> None:
+def test_default_command_runs_the_bringup_on_rclpy(dockerfile: Any, workspace_build: Any) -> None:
     (cmd,) = (args for keyword, args in dockerfile.instructions if keyword == 'CMD')
     command = yaml.safe_load(cmd)  # the JSON form
     package, executable = ros2_run_targets(command)
     assert (package, executable) == ('boomstab_bringup', 'bringup')
     assert (workspace_build.install / package / 'lib' / package / executable).is_file()
-    assert shlex.join(command).endswith('--out /out')
+    # the bringup's own command line accepts the arguments and runs the nodes on rclpy
+    parser = argparse.ArgumentParser()
+    bringup.add_arguments(parser)
+    options = bringup.options_from_args(parser.parse_args(command[4:]))
+    assert options.backend == 'rclpy'
+    assert options.out == Path('/out')

@@ -22,6 +22,8 @@ import uuid
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 from boomstab_controller.core import Controller, load_controller_params
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -105,3 +107,35 @@ def test_installed_controller_node_runs_on_the_dds_backend(
             if process.poll() is None:
                 process.kill()
                 process.wait(timeout=10)
+
+
+SHORT_SCENARIO = """\
+name: colcon_install_space
+duration_s: 0.1  # s: 100 lockstep steps
+command:
+  - {t: 0.0, u: 0.0}
+  - {t: 0.02, u: 1.0}
+"""
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    'plant_node and estimator_node find their shipped config/*.yaml in an install space only '
+    'through ament_index_python (ROS 2): boomstab_sim.core.params.config_path and '
+    'boomstab_estimator.core.params.default_estimator_param_path fall back to '
+    '<site-packages>/config here; they should also try $AMENT_PREFIX_PATH/share/<pkg> '
+    '(as boomstab_bringup.bringup.config_path does)'))
+def test_installed_bringup_runs_a_short_scenario(
+    workspace_build: Any, installed: Any, tmp_path: Path,
+) -> None:
+    # what the image's default command does, on the DDS backend (no rclpy here)
+    scenario = tmp_path / 'scenario.yaml'
+    scenario.write_text(SHORT_SCENARIO)
+    bringup = workspace_build.install / 'boomstab_bringup' / 'lib' / 'boomstab_bringup' / 'bringup'
+    result = subprocess.run(
+        installed([str(bringup), '--backend', 'dds', '--scenario', str(scenario),
+                   '--out', str(tmp_path / 'out'), '--quiet',
+                   '--domain-id', str(random.Random(uuid.uuid4().int).randrange(1, 230))]),
+        capture_output=True, text=True, timeout=120, check=False,
+        env={key: value for key, value in os.environ.items() if key != 'CYCLONEDDS_URI'})
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    assert (tmp_path / 'out' / 'bag' / 'metadata.yaml').is_file()
