@@ -26,6 +26,8 @@ from nodes_support import (  # type: ignore[import-not-found]
     write_scenario,
 )
 
+from boomstab_controller.core import Controller, load_controller_params
+
 DURATION_S = 0.3  # s: 300 steps of 1 ms
 N_STEPS = 301  # samples t_0 .. t_300
 KILL_ESTIMATOR_AT = 80  # steps observed before estimator_node is killed
@@ -91,10 +93,14 @@ def test_stopped_estimator_makes_the_controller_fall_back(fault_run: FaultRun) -
     after = [s for s in stamps if s > estimated[-1] + fresh_ns]
     assert len(after) >= 100
     assert all(int(commands[s]['source']) == VALVE_FALLBACK for s in after)
-    fallback_commands = np.array([commands[s]['command'] for s in after])
+    # The fallback command is the conventional one the core computes without inputs
+    # (command_headroom times the operator's).
     operator = observed['operator/command']
-    np.testing.assert_array_equal(fallback_commands,  # command_headroom 1: the operator's
-                                  [operator[s]['command'] for s in after])
+    core = Controller(load_controller_params())
+    np.testing.assert_array_equal(
+        [commands[s]['command'] for s in after],
+        [core.update(s / NS_PER_S, operator[s]['command'], None).u_valve for s in after])
+    assert {operator[s]['command'] for s in after} >= {0.0, -1.0}  # stop and retract passed
     controller = fault_run.diagnostics['controller_node'][-1]  # published before the kill
     reported = [s for s in after if s <= float(controller['t_s']) * NS_PER_S]
     assert len(reported) >= 50
