@@ -28,8 +28,10 @@ from boomstab_middleware.qos import Durability, History, QosProfile, Reliability
 __all__ = ['RclpyNode', 'create_node', 'message_type', 'shutdown', 'to_rclpy_qos']
 
 
-def to_rclpy_qos(qos: QosProfile | int) -> QoSProfile:
-    """Our profile as an rclpy QoSProfile."""
+def to_rclpy_qos(qos: QosProfile | int | QoSProfile) -> QoSProfile:
+    """Our profile as an rclpy QoSProfile (rclpy's own, e.g. from rclpy internals, pass)."""
+    if isinstance(qos, QoSProfile):
+        return qos
     profile = as_qos_profile(qos)
     return QoSProfile(
         reliability=(ReliabilityPolicy.RELIABLE if profile.reliability is Reliability.RELIABLE

@@ -34,12 +34,14 @@ def wait_for_subscribers(
     group: list[Any] = (list(publishers) if isinstance(publishers, (list, tuple, set))
                         else [publishers])
     deadline = time.monotonic() + timeout_sec
-    while not all(pub.get_subscription_count() >= count for pub in group):
+    while node.ok():  # checked first: rclpy raises on a shut-down context
+        if all(pub.get_subscription_count() >= count for pub in group):
+            return True
         remaining = deadline - time.monotonic()
-        if remaining <= 0 or not node.ok():
+        if remaining <= 0:
             return False
         node.spin_once(min(0.01, remaining))
-    return True
+    return False
 
 
 def spin_until(node: Any, predicate: Callable[[], bool], *, timeout_sec: float) -> bool:

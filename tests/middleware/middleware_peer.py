@@ -4,7 +4,8 @@ Usage: python middleware_peer.py ROLE [role options] [--ros-args ...]
 
 Roles (all written against the seam only, as the boomstab nodes are):
   talker    publish --count FluidPressure samples on 'pressure' (fluid_pressure = 1000 * k,
-            stamp = k ms) after --subscribers readers matched, then linger --linger s;
+            stamp = k ms) after --subscribers readers matched and --settle s more, then
+            linger --linger s;
             with --period it streams at that period instead of waiting for readers.
   listener  print one JSON line per sample received on 'pressure'; exit after --count.
   relay     republish every 'pressure' sample on 'relayed' with fluid_pressure + 1.
@@ -31,7 +32,6 @@ from boomstab_middleware import (
 )
 
 FluidPressure = message_type('sensor_msgs/msg/FluidPressure')
-ValveCommand = message_type('boomstab_msgs/msg/ValveCommand')
 
 
 def emit(record: dict[str, Any]) -> None:
@@ -49,6 +49,9 @@ class Talker:
                 self.node, self.pub, count=self.options.subscribers, timeout_sec=20.0):
             emit({'error': 'no subscribers'})
             return 3
+        settle_end = time.monotonic() + self.options.settle
+        while time.monotonic() < settle_end and self.node.ok():
+            self.node.spin_once(0.05)
         emit({'ready': self.pub.topic_name, 'backend': backend_name()})
         for k in range(self.options.count):
             msg = FluidPressure(fluid_pressure=1000.0 * k, variance=0.5)
@@ -99,8 +102,9 @@ class Relay:
 
 class Echo:
     def __init__(self, node: Any, options: argparse.Namespace) -> None:
-        self.pub = node.create_publisher(ValveCommand, 'pong', DEFAULT_QOS)
-        node.create_subscription(ValveCommand, 'ping', self.pub.publish, DEFAULT_QOS)
+        valve_command = message_type('boomstab_msgs/msg/ValveCommand')  # not built for rclpy here
+        self.pub = node.create_publisher(valve_command, 'pong', DEFAULT_QOS)
+        node.create_subscription(valve_command, 'ping', self.pub.publish, DEFAULT_QOS)
         emit({'ready': node.get_fully_qualified_name()})
 
 
@@ -134,6 +138,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument('--subscribers', type=int, default=1)
     parser.add_argument('--period', type=float, default=0.0)
     parser.add_argument('--linger', type=float, default=0.5)
+    parser.add_argument('--settle', type=float, default=0.0)
     options = parser.parse_args(argv[:split])
     role = ROLES[options.role]
     return run_node(lambda node: role(node, options), argv[split:], node_name=options.role)

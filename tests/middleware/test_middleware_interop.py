@@ -103,7 +103,8 @@ def test_raw_cyclonedds_reader_receives_our_topic(
     store = get_typestore(Stores.ROS2_JAZZY)
     topic = Topic(raw_participant, 'rt/boom/pressure', FluidPressure)
     reader = DataReader(raw_participant, topic, qos=ROS_DEFAULT)
-    talker = peers(['talker', '--count', '5', '--linger', '2', '--ros-args', '-r', '__ns:=/boom'])
+    talker = peers(['talker', '--count', '5', '--settle', '0.3', '--linger', '2',
+                    '--ros-args', '-r', '__ns:=/boom'])
     assert talker.next()['ready'] == '/boom/pressure'
     samples = _take_until(reader, 5, timeout=10.0)
     assert [s.fluid_pressure for s in samples] == [1000.0 * k for k in range(5)]

@@ -11,7 +11,8 @@ from boomstab_middleware.dds_backend import DdsContext, DdsNode
 def test_two_processes_exchange_all_samples_in_order(peers: Any) -> None:
     listener = peers(['listener', '--count', '10', '--ros-args', '-r', '__ns:=/boom'])
     assert listener.next() == {'ready': '/boom/listener'}
-    talker = peers(['talker', '--count', '10', '--ros-args', '-r', '__ns:=/boom'])
+    talker = peers(['talker', '--count', '10', '--settle', '0.3', '--ros-args',
+                    '-r', '__ns:=/boom'])
     assert talker.next() == {'ready': '/boom/pressure', 'backend': 'dds'}
     samples = listener.collect(10)
     assert [s['fluid_pressure'] for s in samples] == [1000.0 * k for k in range(10)]
@@ -28,7 +29,8 @@ def test_three_processes_chain_through_a_relay_with_remaps(peers: Any) -> None:
     listener.next()
     relay = peers(['relay', '--ros-args', '-r', '__ns:=/boom', '-r', '__node:=relay_a'])
     assert relay.next() == {'ready': '/boom/relay_a'}
-    talker = peers(['talker', '--count', '5', '--ros-args', '-r', '__ns:=/boom'])
+    talker = peers(['talker', '--count', '5', '--settle', '0.3', '--ros-args',
+                    '-r', '__ns:=/boom'])
     samples = listener.collect(5)
     assert [s['fluid_pressure'] for s in samples] == [1000.0 * k + 1.0 for k in range(5)]
     assert talker.wait() == 0
@@ -39,7 +41,8 @@ def test_namespaces_separate_topics(peers: Any) -> None:
     listener = peers(['listener', '--count', '3', '--ros-args', '-r', '__ns:=/boom'])
     other.next()
     listener.next()
-    talker = peers(['talker', '--count', '3', '--ros-args', '-r', '__ns:=/boom'])
+    talker = peers(['talker', '--count', '3', '--settle', '0.3', '--ros-args',
+                    '-r', '__ns:=/boom'])
     assert len(listener.collect(3)) == 3
     assert talker.wait() == 0
     assert other.lines.empty()

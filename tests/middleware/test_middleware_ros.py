@@ -1,0 +1,137 @@
+"""Against a real ROS 2 Jazzy: rclpy on rmw_fastrtps_cpp (Fast DDS), where one is available.
+
+Needs a Python interpreter whose ``import rclpy`` works: ``$BOOMSTAB_ROS_PYTHON``, or the
+test's own interpreter. PyPI carries Jazzy as wheels (``ros-jazzy-rclpy[fastrtps]==7.1.6``,
+``ros-jazzy-sensor-msgs==5.3.6``: rclpy 7.1.6, rcl 9.2.8, rmw_fastrtps_cpp 8.4.3, Fast DDS
+2.14.5); installed into a separate venv they make these tests run. Elsewhere they skip.
+
+Both sides use ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (the DDS backend's default): with the
+ROS side on SUBNET, Fast DDS announces itself by multicast, which a loopback-only participant
+does not hear, so discovery would wait for the DDS side's periodic unicast announcement.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from boomstab_middleware.typestore import type_hash
+
+HERE = Path(__file__).parent
+MIDDLEWARE_SRC = HERE.parent.parent / 'boomstab_middleware'
+
+
+def _ros_python() -> str | None:
+    candidates = [os.environ.get('BOOMSTAB_ROS_PYTHON', ''), sys.executable]
+    for python in candidates:
+        if python and subprocess.run([python, '-c', 'import rclpy, sensor_msgs.msg'],
+                                     check=False, capture_output=True).returncode == 0:
+            return python
+    return None
+
+
+ROS_PYTHON = _ros_python()
+pytestmark = [
+    pytest.mark.interop,
+    pytest.mark.skipif(ROS_PYTHON is None, reason=(
+        'no Python with ROS 2 Jazzy rclpy (set BOOMSTAB_ROS_PYTHON; e.g. a venv with '
+        'ros-jazzy-rclpy[fastrtps]==7.1.6 ros-jazzy-sensor-msgs==5.3.6 pyyaml)')),
+]
+
+
+def _ros_env(domain_id: int) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != 'BOOMSTAB_MIDDLEWARE'}
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONPATH=os.pathsep.join(filter(None, [str(MIDDLEWARE_SRC),
+                                                        env.get('PYTHONPATH', '')])))
+    return env
+
+
+def _ros(args: list[str], domain_id: int,
+         timeout: float = 40.0) -> subprocess.CompletedProcess[str]:
+    assert ROS_PYTHON is not None
+    return subprocess.run([ROS_PYTHON, *args], env=_ros_env(domain_id), capture_output=True,
+                          text=True, timeout=timeout, check=False)
+
+
+def _json_lines(text: str) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in text.splitlines() if line.startswith('{')]
+
+
+def test_ros_graph_lists_our_node_and_its_publisher(peers: Any, domain_id: int) -> None:
+    talker = peers(['talker', '--count', '40', '--period', '0.5', '--ros-args',
+                    '-r', '__ns:=/boom', '-r', '__node:=plant_node'])
+    result = _ros([str(HERE / 'ros_probe.py'), '/boom/plant_node', '/boom/pressure'], domain_id)
+    assert result.returncode == 0, result.stderr
+    (report,) = _json_lines(result.stdout)
+    assert report['rmw'] == 'rmw_fastrtps_cpp'
+    assert '/boom/plant_node' in report['nodes']  # what `ros2 node list` shows
+    assert report['publishers'] == [{
+        'node': '/boom/plant_node', 'type': 'sensor_msgs/msg/FluidPressure',
+        'type_hash': type_hash('sensor_msgs/msg/FluidPressure')}]
+    talker.stop()
+
+
+def test_our_talker_reaches_an_rclpy_listener(peers: Any, domain_id: int) -> None:
+    assert ROS_PYTHON is not None
+    listener = subprocess.Popen(
+        [ROS_PYTHON, str(HERE / 'middleware_peer.py'), 'listener', '--count', '5',
+         '--ros-args', '-r', '__ns:=/boom'],
+        env=_ros_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert listener.stdout is not None
+        assert json.loads(listener.stdout.readline()) == {'ready': '/boom/listener'}
+        talker = peers(['talker', '--count', '5', '--settle', '1.0', '--ros-args',
+                        '-r', '__ns:=/boom'])
+        out, err = listener.communicate(timeout=40)
+        assert listener.returncode == 0, err
+        samples = _json_lines(out)
+        assert [s['fluid_pressure'] for s in samples] == [1000.0 * k for k in range(5)]
+        assert [s['stamp_ns'] for s in samples] == [k * 1_000_000 for k in range(5)]
+        assert talker.wait() == 0
+    finally:
+        listener.kill()
+        listener.wait()
+
+
+def test_rclpy_talker_reaches_our_listener(peers: Any, domain_id: int) -> None:
+    listener = peers(['listener', '--count', '5', '--ros-args', '-r', '__ns:=/boom'])
+    listener.next()
+    # --settle: the rclpy writer matches our reader (it has our announcement) before our
+    # reader knows the writer; samples arriving in between come from an unknown writer and
+    # are dropped, and once matched, Cyclone's volatile reader syncs past them. Measured with
+    # Cyclone tracing: 5 samples arrived 80 ms before the writer's announcement, then the
+    # first heartbeat (Fast DDS's period: 3 s) made the reader skip them. So the talker
+    # waits a little after its match before publishing.
+    result = _ros([str(HERE / 'middleware_peer.py'), 'talker', '--count', '5', '--settle', '1.0',
+                   '--ros-args', '-r', '__ns:=/boom'], domain_id)
+    assert result.returncode == 0, result.stderr
+    assert _json_lines(result.stdout) == [{'ready': '/boom/pressure', 'backend': 'rclpy'}]
+    samples = listener.collect(5)
+    assert [s['fluid_pressure'] for s in samples] == [1000.0 * k for k in range(5)]
+    assert {s['frame_id'] for s in samples} == {'work_port_extend'}
+    assert listener.wait() == 0
+
+
+def test_same_command_line_same_parameters_in_both_backends(
+        peers: Any, domain_id: int, tmp_path: Path) -> None:
+    params = tmp_path / 'params.yaml'
+    params.write_text(
+        '/**:\n  ros__parameters:\n    steps: 7\n'
+        '/boom/params:\n  ros__parameters:\n    pump_flow: 3.0e-4\n    mode: fuzzy_pd\n'
+        '    gains: [0.5, 1.5]\n    not_declared: 1\n')
+    argv = ['params', '--ros-args', '--params-file', str(params), '-p', 'lockstep:=false',
+            '-p', 'use_sim_time:=true', '-r', '__ns:=/boom']
+    dds = peers(argv).next()
+    result = _ros([str(HERE / 'middleware_peer.py'), *argv], domain_id)
+    assert result.returncode == 0, result.stderr
+    (ros,) = _json_lines(result.stdout)
+    assert ros == dds == {
+        'pump_flow': 3.0e-4, 'steps': 7, 'mode': 'fuzzy_pd', 'lockstep': False,
+        'gains': [0.5, 1.5], 'use_sim_time': True, 'name': 'params', 'namespace': '/boom'}
