@@ -19,6 +19,9 @@ NAME = 'sim'
 HELP = 'run a scenario in one process (no middleware); write metrics.json and plots'
 
 CONTROLLERS = ('off', 'pd', 'fuzzy_pd')
+# Seed Table 6, "Proposed Control" rows: event -> (overshoot %, settling s).
+PAPER_PROPOSED = {'extend_start': (45.0, 0.23), 'extend_stop': (25.0, 0.51),
+                  'retract_start': (59.0, 0.46), 'retract_stop': (18.0, 0.49)}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -62,11 +65,15 @@ def table6_text(metrics: dict[str, Any]) -> str:
               'extend_stop': 'Stopping after extension (5 s)',
               'retract_start': 'Beginning of retraction (10 s)',
               'retract_stop': 'Stopping after retraction (12 s)'}
+    controlled = metrics['controller'] != 'off'
     lines = [f'Table 6 ({metrics["scenario"]}, controller {metrics["controller"]}): '
-             'pressure P1 overshoot and 5 % settling time',
+             'pressure P1 overshoot and 5 % settling time; paper = '
+             + ('"Proposed Control" rows' if controlled else '"No Control" rows'),
              f'{"condition":34s} {"overshoot %":>12s} {"paper":>7s} {"settling s":>11s} '
              f'{"paper":>7s}']
-    for name, overshoot, settling in PAPER_NO_CONTROL:
+    for name, overshoot_off, settling_off in PAPER_NO_CONTROL:
+        overshoot, settling = (PAPER_PROPOSED[name] if controlled
+                               else (overshoot_off, settling_off))
         event = by_name.get(name)
         if event is None:
             lines.append(f'{labels[name]:34s} {"-":>12s} {overshoot:7.1f} {"-":>11s} '
