@@ -9,7 +9,8 @@ group and the parent-death signal, so nothing outlives the bringup.
 One run:
 
 1. start recorder_node, estimator_node, controller_node and plant_node in ``/boom``, each with
-   its shipped parameter file and ``config/bringup.yaml``;
+   its shipped parameter file (the nodes read theirs as defaults; the recorder gets
+   ``config/recorder_node.yaml``) and ``config/bringup.yaml``;
 2. the nodes wait for their matches (the plant before step 0, for its subscribers and for the
    recorder's progress publisher, which the recorder creates only when all of its
    subscriptions have matched), so nothing of step 0 is lost; the terminal shows
@@ -104,6 +105,7 @@ class BringupOptions:
         domain_id: ROS_DOMAIN_ID for the nodes; ``None``: inherit the environment.
         startup_timeout_s: Wall time allowed until the recorder reports progress.
         progress: Show progress on stderr.
+        params_files: Extra parameter files per node (after the shipped ones).
         parameters: Extra ``-p`` overrides per node: ``{'plant_node': ('step_timeout_s:=2',)}``.
     """
 
@@ -115,6 +117,7 @@ class BringupOptions:
     domain_id: int | None = None
     startup_timeout_s: float = 90.0
     progress: bool = True
+    params_files: dict[str, tuple[Path, ...]] = field(default_factory=dict)
     parameters: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -126,6 +129,10 @@ class BringupOptions:
                              f'got {self.backend!r}')
         if self.domain_id is not None and not 0 <= self.domain_id <= 232:
             raise ValueError(f'domain_id: must be in [0, 232], got {self.domain_id}')
+        for node in (*self.params_files, *self.parameters):
+            if node not in NODE_MODULES:
+                raise ValueError(f'parameters: unknown node {node!r} (one of '
+                                 f'{", ".join(NODE_MODULES)})')
         for node, values in self.parameters.items():
             if node not in NODE_MODULES:
                 raise ValueError(f'parameters: unknown node {node!r} (one of '
@@ -161,16 +168,12 @@ def _scenario_path(options: BringupOptions) -> Path:
 
 def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
     """The four children: argument lists, parameter files and environment."""
-    from boomstab_controller.core.params import default_params_path  # noqa: PLC0415
-    from boomstab_estimator.core.params import default_estimator_param_path  # noqa: PLC0415
-    from boomstab_sim.core.params import default_plant_param_path  # noqa: PLC0415
-
     lockstep = 'false' if options.realtime else 'true'
     bringup_file = str(config_path('bringup.yaml'))
-    own_files = {RECORDER: config_path('recorder_node.yaml'),
-                 'estimator_node': default_estimator_param_path(),
-                 'controller_node': default_params_path(),
-                 PLANT: default_plant_param_path()}
+    # Each node reads its own shipped parameter file as its defaults (plant_node.yaml,
+    # estimator_node.yaml, controller_node.yaml); the recorder's and the bringup's own come
+    # from boomstab_bringup/config.
+    own_files = {RECORDER: [str(config_path('recorder_node.yaml'))]}
     overrides = {
         RECORDER: [f'bag_path:={bag}'],
         'estimator_node': [f'lockstep:={lockstep}'],
@@ -183,8 +186,10 @@ def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
         env['ROS_DOMAIN_ID'] = str(options.domain_id)
     specs = []
     for name, module in NODE_MODULES.items():
-        argv = [sys.executable, '-m', module, '--ros-args', '-r', f'__ns:={NAMESPACE}',
-                '--params-file', str(own_files[name]), '--params-file', bringup_file]
+        argv = [sys.executable, '-m', module, '--ros-args', '-r', f'__ns:={NAMESPACE}']
+        for params_file in (*own_files.get(name, ()), bringup_file,
+                            *map(str, options.params_files.get(name, ()))):
+            argv += ['--params-file', params_file]
         for override in (*overrides[name], *options.parameters.get(name, ())):
             argv += ['-p', override]
         specs.append(ChildSpec(name=name, argv=argv, env=env))
@@ -420,6 +425,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'rclpy (needs a sourced ROS 2 Jazzy)')
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID for the nodes (default: inherited, else 0)')
+    parser.add_argument('--params-file', action='append', default=[], metavar='NODE:FILE',
+                        help='extra ROS parameter file for one node, applied after the shipped '
+                             'ones, e.g. controller_node:gains.yaml (repeatable)')
     parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='extra parameter for one node, e.g. plant_node:step_timeout_s:=2 '
                              '(repeatable)')
@@ -438,10 +446,16 @@ def options_from_args(args: argparse.Namespace) -> BringupOptions:
         if not sep:
             raise ValueError(f"--param {text!r}: expected 'NODE:NAME:=VALUE'")
         parameters[node] = (*parameters.get(node, ()), value)
+    params_files: dict[str, tuple[Path, ...]] = {}
+    for text in args.params_file:
+        node, sep, value = text.partition(':')
+        if not sep or not value:
+            raise ValueError(f"--params-file {text!r}: expected 'NODE:FILE'")
+        params_files[node] = (*params_files.get(node, ()), Path(value).resolve())
     return BringupOptions(scenario=args.scenario, controller=args.controller, out=args.out,
                           realtime=args.realtime, backend=args.backend,
                           domain_id=args.domain_id, progress=not args.quiet,
-                          parameters=parameters)
+                          params_files=params_files, parameters=parameters)
 
 
 def run(args: argparse.Namespace) -> int:
