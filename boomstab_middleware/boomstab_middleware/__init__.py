@@ -25,7 +25,7 @@ from boomstab_middleware.qos import (
     Reliability,
 )
 from boomstab_middleware.timeutil import set_stamp, stamp_to_nanoseconds, stamp_to_seconds
-from boomstab_middleware.waiting import spin_until, wait_for_subscribers
+from boomstab_middleware.waiting import publish_until, spin_until, wait_for_subscribers
 
 __all__ = [
     'CLOCK_QOS',
@@ -38,6 +38,7 @@ __all__ = [
     'Reliability',
     'backend_name',
     'message_type',
+    'publish_until',
     'run_node',
     'set_stamp',
     'spin_until',

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable, Iterable
 from typing import Any
 
-__all__ = ['spin_until', 'wait_for_subscribers']
+__all__ = ['publish_until', 'spin_until', 'wait_for_subscribers']
 
 
 def wait_for_subscribers(
@@ -57,3 +57,34 @@ def spin_until(node: Any, predicate: Callable[[], bool], *, timeout_sec: float) 
             return False
         node.spin_once(min(0.1, remaining))
     return True
+
+
+def publish_until(
+    node: Any,
+    publisher: Any,
+    msg: Any,
+    done: Callable[[], bool],
+    *,
+    resend_sec: float = 0.5,
+    timeout_sec: float = 10.0,
+) -> bool:
+    """Publish ``msg`` and spin until ``done()``, publishing it again every ``resend_sec``.
+
+    For the first step of a lockstep loop: a reader that has not yet matched the writer
+    when a sample arrives drops it (and a volatile reader that matches later skips it), so
+    the writer cannot know the first sample arrived until the answer comes back. Receivers
+    must ignore a sample whose stamp they already handled.
+
+    Returns:
+        True when ``done()`` held, False on timeout (wall clock) or shutdown.
+    """
+    if not resend_sec > 0:
+        raise ValueError(f'resend_sec: must be > 0, got {resend_sec!r}')
+    deadline = time.monotonic() + timeout_sec
+    while node.ok():
+        publisher.publish(msg)
+        if spin_until(node, done, timeout_sec=min(resend_sec, deadline - time.monotonic())):
+            return True
+        if time.monotonic() >= deadline:
+            return False
+    return False

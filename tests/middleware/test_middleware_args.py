@@ -202,3 +202,19 @@ def test_publish_wrong_type_is_rejected(context: DdsContext) -> None:
         pub.publish(ValveCommand(source=300))
     with pytest.raises(ValueError, match='member command'):
         pub.publish(ValveCommand(command='full'))
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    'boomstab_middleware.paramfile.load_ros_parameters applies a bare node-name key in any '
+    'namespace; rcl 9.2.8 (Jazzy, run here from PyPI wheels) applies it only to a node in the '
+    "root namespace. Remove this marker when paramfile follows rcl."))
+def test_bare_node_key_applies_only_in_the_root_namespace_as_in_rcl(
+        context: DdsContext, tmp_path: Path) -> None:
+    path = tmp_path / 'bare.yaml'
+    path.write_text('params:\n  ros__parameters:\n    mode: from_file\n')
+    root = DdsNode('params', ['--ros-args', '--params-file', str(path)], context=context)
+    assert root.declare_parameter('mode', 'off').value == 'from_file'
+    namespaced = DdsNode('params', ['--ros-args', '--params-file', str(path), '-r',
+                                    '__ns:=/boom'], context=context)
+    # rcl: `params:` means /params; /boom/params needs `/boom/params:`, `/**/params:` or `/**:`
+    assert namespaced.declare_parameter('mode', 'off').value == 'off'

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from boomstab_middleware import DEFAULT_QOS, message_type
+from boomstab_middleware import DEFAULT_QOS, message_type, publish_until
 from boomstab_middleware.dds_backend import DdsContext, DdsNode
 
 
@@ -92,5 +92,26 @@ def test_ping_pong_round_trips_between_processes(peers: Any, domain_id: int) -> 
             assert node.spin_until(lambda k=k: len(pongs) == k + 1, timeout_sec=5.0)
         assert [p.command for p in pongs] == [k / 50.0 for k in range(50)]
         assert {p.source for p in pongs} == {ValveCommand.CONTROLLER}
+    finally:
+        context.close()
+
+
+def test_publish_until_resends_until_answered(peers: Any, domain_id: int) -> None:
+    ValveCommand = message_type('boomstab_msgs/msg/ValveCommand')
+    context = DdsContext(domain_id=domain_id)
+    try:
+        node = DdsNode('starter', context=context)
+        pongs: list[Any] = []
+        pub = node.create_publisher(ValveCommand, '/ping', DEFAULT_QOS)
+        node.create_subscription(ValveCommand, '/pong', pongs.append, DEFAULT_QOS)
+        # Sent before any echo exists: the first copies reach nobody; resending gets through.
+        first = ValveCommand(command=0.25, source=ValveCommand.OPERATOR)
+        echo = peers(['echo'])
+        assert publish_until(node, pub, first, lambda: bool(pongs), resend_sec=0.2,
+                             timeout_sec=20.0)
+        assert echo.next() == {'ready': '/echo'}
+        assert pongs[0].command == 0.25
+        assert not publish_until(node, pub, first, lambda: False, resend_sec=0.05,
+                                 timeout_sec=0.2)
     finally:
         context.close()
