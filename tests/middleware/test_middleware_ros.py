@@ -21,7 +21,7 @@ from typing import Any
 
 import pytest
 
-from boomstab_middleware.typestore import type_hash
+from boomstab_middleware.typestore import find_msg_dir, type_hash
 
 HERE = Path(__file__).parent
 MIDDLEWARE_SRC = HERE.parent.parent / 'boomstab_middleware'
@@ -135,3 +135,43 @@ def test_same_command_line_same_parameters_in_both_backends(
     assert ros == dds == {
         'pump_flow': 3.0e-4, 'steps': 7, 'mode': 'fuzzy_pd', 'lockstep': False,
         'gains': [0.5, 1.5], 'use_sim_time': True, 'name': 'params', 'namespace': '/boom'}
+
+
+ROSIDL_HASH_SCRIPT = '''
+import json, pathlib, sys
+from rosidl_adapter.msg import convert_msg_to_idl
+from rosidl_generator_type_description import generate_type_hash
+src, work, share = (pathlib.Path(a) for a in sys.argv[1:4])
+package = work / 'boomstab_msgs'
+(package / 'msg').mkdir(parents=True)
+tuples = []
+for msg in sorted(src.glob('*.msg')):
+    (package / 'msg' / msg.name).write_text(msg.read_text())
+    idl = convert_msg_to_idl(
+        package, 'boomstab_msgs', pathlib.Path('msg') / msg.name, work / 'idl')
+    tuples.append(f"{work / 'idl'}:{idl.relative_to(work / 'idl')}")
+args = {'package_name': 'boomstab_msgs', 'output_dir': str(work / 'json'), 'idl_tuples': tuples,
+        'include_paths': [f'{p}:{share / p}' for p in ('std_msgs', 'builtin_interfaces')]}
+(work / 'args.json').write_text(json.dumps(args))
+hashes = {}
+for path in generate_type_hash(str(work / 'args.json')):
+    entry = json.loads(pathlib.Path(path).read_text())['type_hashes'][0]
+    hashes[entry['type_name']] = entry['hash_string']
+print(json.dumps(hashes))
+'''
+
+
+def test_rosidl_accepts_our_msg_files_and_hashes_them_like_rosbags(
+        domain_id: int, tmp_path: Path) -> None:
+    assert ROS_PYTHON is not None
+    share = subprocess.run(
+        [ROS_PYTHON, '-c', 'import sys; print(sys.prefix)'], check=True, capture_output=True,
+        text=True).stdout.strip() + '/share'
+    result = _ros(['-c', ROSIDL_HASH_SCRIPT, str(find_msg_dir()), str(tmp_path), share],
+                  domain_id)
+    assert result.returncode == 0, result.stderr
+    (hashes,) = _json_lines(result.stdout)
+    assert sorted(hashes) == [f'boomstab_msgs/msg/{n}' for n in (
+        'BoomState', 'ControllerState', 'Estimate', 'ValveCommand')]
+    for name, value in hashes.items():
+        assert type_hash(name) == value

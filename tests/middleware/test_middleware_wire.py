@@ -34,6 +34,24 @@ PUBLISHED_HASHES = {
         'RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b',
 }
 
+# Our types' hashes as the real rosidl computes them (rosidl_adapter 4.6.6 converting the .msg
+# files to .idl, rosidl_generator_type_description 4.6.6 hashing; Jazzy, from PyPI wheels; the
+# same check runs live in test_middleware_ros.py where a ROS Python exists). Changing a field
+# of a .msg changes its hash: update these from that test's output.
+BOOMSTAB_HASHES = {
+    'boomstab_msgs/msg/BoomState':
+        'RIHS01_d537c1634d5a41c5d6276ffe3a6185e69f56fceeebbd38713760174bbeac9dd6',
+    'boomstab_msgs/msg/ControllerState':
+        'RIHS01_b0ad845f3a67099e8c07ed82dc62172f24b7324bed3f8434d5ddeee40440fa4e',
+    'boomstab_msgs/msg/Estimate':
+        'RIHS01_422bfdfde13e918caeeb41ca2e662546b7ef42fb66a0548835742acc3b044baf',
+    'boomstab_msgs/msg/ValveCommand':
+        'RIHS01_a72c5da9ce87cb60e8651bf7cb41a1a41cee0cc0de7afa81b61e2fbe0fbcaf24',
+    # and the one rmw_fastrtps_cpp 8.4.3 put in its writer's USER_DATA, seen on the wire
+    'sensor_msgs/msg/FluidPressure':
+        'RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32',
+}
+
 # Every type the boomstab nodes put on the wire.
 WIRE_TYPES = [
     'sensor_msgs/msg/FluidPressure',
@@ -88,6 +106,11 @@ def test_invalid_node_names_are_rejected() -> None:
 
 @pytest.mark.parametrize(('name', 'expected'), sorted(PUBLISHED_HASHES.items()))
 def test_type_hash_matches_published_value(name: str, expected: str) -> None:
+    assert type_hash(name) == expected
+
+
+@pytest.mark.parametrize(('name', 'expected'), sorted(BOOMSTAB_HASHES.items()))
+def test_type_hash_matches_rosidl(name: str, expected: str) -> None:
     assert type_hash(name) == expected
 
 
