@@ -33,6 +33,7 @@ jazzy_packages:
   diagnostic_msgs: common_interfaces
   launch: launch
   launch_ros: launch_ros
+  rcl_interfaces: rcl_interfaces
   rclpy: rclpy
   rmw_dds_common: rmw_dds_common
   ros2run: ros2cli
