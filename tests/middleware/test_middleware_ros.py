@@ -21,6 +21,8 @@ from typing import Any
 
 import pytest
 
+from boomstab_middleware.dds_types import message_class as message_type
+from boomstab_middleware.timeutil import set_stamp
 from boomstab_middleware.typestore import find_msg_dir, type_hash
 
 HERE = Path(__file__).parent
@@ -175,3 +177,59 @@ def test_rosidl_accepts_our_msg_files_and_hashes_them_like_rosbags(
         'BoomState', 'ControllerState', 'Estimate', 'ValveCommand')]
     for name, value in hashes.items():
         assert type_hash(name) == value
+
+
+ROUND_TRIP_SCRIPT = '''
+import importlib, json, sys
+from rclpy.serialization import deserialize_message, serialize_message
+out = {}
+for name, payload in json.loads(sys.stdin.read()).items():
+    package, _, cls = name.split('/')
+    msg_type = getattr(importlib.import_module(package + '.msg'), cls)
+    msg = deserialize_message(bytes.fromhex(payload), msg_type)
+    out[name] = {'bytes': serialize_message(msg).hex(), 'repr': repr(msg)}
+print(json.dumps(out))
+'''
+
+
+def _sample_messages() -> dict[str, Any]:
+    pressure = message_type('sensor_msgs/msg/FluidPressure')(fluid_pressure=6.5e6, variance=1e4)
+    set_stamp(pressure.header.stamp, 12.345)
+    pressure.header.frame_id = 'work_port_extend'
+    clock = message_type('rosgraph_msgs/msg/Clock')()
+    set_stamp(clock.clock, 1.001)
+    status_type = message_type('diagnostic_msgs/msg/DiagnosticStatus')
+    key_value = message_type('diagnostic_msgs/msg/KeyValue')
+    diagnostics = message_type('diagnostic_msgs/msg/DiagnosticArray')(status=[
+        status_type(level=status_type.WARN, name='plant_node: lockstep', message='late',
+                    hardware_id='sim', values=[key_value(key='timeouts', value='3'),
+                                               key_value(key='steps', value='15000')]),
+        status_type(level=status_type.OK, name='estimator_node', values=[])])
+    imu = message_type('sensor_msgs/msg/Imu')(orientation_covariance=[float(k) for k in range(9)])
+    imu.linear_acceleration.z = -9.81
+    return {'sensor_msgs/msg/FluidPressure': pressure, 'rosgraph_msgs/msg/Clock': clock,
+            'diagnostic_msgs/msg/DiagnosticArray': diagnostics, 'sensor_msgs/msg/Imu': imu}
+
+
+def test_ros_deserialises_and_reserialises_our_bytes_unchanged(domain_id: int) -> None:
+    assert ROS_PYTHON is not None
+    messages = _sample_messages()
+    payloads = {name: msg.serialize(use_version_2=False).hex() for name, msg in messages.items()}
+    result = subprocess.run([ROS_PYTHON, '-c', ROUND_TRIP_SCRIPT], input=json.dumps(payloads),
+                            env=_ros_env(domain_id), capture_output=True, text=True,
+                            timeout=60, check=False)
+    if 'No module named' in result.stderr:
+        pytest.skip(f'ROS Python lacks a message package: {result.stderr.splitlines()[-1]}')
+    assert result.returncode == 0, result.stderr
+    (out,) = _json_lines(result.stdout)
+    for name, payload in payloads.items():
+        # Not compared byte for byte: Fast CDR leaves whatever was in its buffer in alignment
+        # padding (seen here: 'ast' after a string); decoded by our class, ROS's bytes must
+        # give back exactly our message, i.e. ROS read every field as we wrote it.
+        again = messages[name].__class__.deserialize(bytes.fromhex(out[name]['bytes']))
+        assert again.serialize(use_version_2=False).hex() == payload, name
+        assert len(out[name]['bytes']) == len(payload), name
+    assert "frame_id='work_port_extend'" in out['sensor_msgs/msg/FluidPressure']['repr']
+    assert "fluid_pressure=6500000.0" in out['sensor_msgs/msg/FluidPressure']['repr']
+    assert "key='steps', value='15000'" in out['diagnostic_msgs/msg/DiagnosticArray']['repr']
+    assert 'sec=12, nanosec=345000000' in out['sensor_msgs/msg/FluidPressure']['repr']
