@@ -145,6 +145,7 @@ def bag_counts(bag: Path) -> dict[str, int]:
         return {c.topic: c.msgcount for c in reader.connections}
 
 
+@pytest.mark.slow
 def test_lockstep_bag_holds_exactly_what_was_published_with_a_cpu_hog(tmp_path: Path) -> None:
     run = Run(tmp_path, steps=2000, window=5)
     try:
@@ -174,6 +175,7 @@ def test_lockstep_bag_holds_exactly_what_was_published_with_a_cpu_hog(tmp_path: 
                for entry in meta['topics_with_message_count'])
 
 
+@pytest.mark.slow
 def test_sigkilled_recorder_loses_at_most_the_last_second(tmp_path: Path) -> None:
     run = Run(tmp_path, steps=100_000, window=5)
     try:
