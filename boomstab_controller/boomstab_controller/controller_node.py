@@ -10,7 +10,8 @@ Lockstep (``lockstep: true``, the default): the command for step k is computed o
 estimate and the operator command stamped t_k are both in. If the estimate of t_k has not come
 within ``estimate_timeout_s`` (wall clock) of the operator command, the core is called with the
 newest estimate it has (or none), and decides (stale or missing input -> fallback to the
-operator's command); while estimates keep missing the node does not wait again.
+operator's command); the node does not wait again until an estimate arrives (a late one still
+becomes the newest input).
 
 ``lockstep: false`` (a rig): each estimate is answered at once with the newest operator
 command; an operator command with no estimate for ``estimate_timeout_s`` is answered too (the
@@ -34,7 +35,13 @@ from boomstab_controller.conversions import (
 )
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_controller.core.params import NODE_NAME, default_params_path
-from boomstab_middleware import DEFAULT_QOS, message_type, run_node, stamp_to_nanoseconds
+from boomstab_middleware import (
+    DEFAULT_QOS,
+    message_type,
+    run_node,
+    stamp_to_nanoseconds,
+    stamp_to_seconds,
+)
 from boomstab_middleware.nodekit import (
     Periodic,
     StampJoin,
@@ -115,7 +122,12 @@ class ControllerNode:
     def _on_estimate(self, msg: Any) -> None:
         self._estimate_seen = time.monotonic()
         if self.options.lockstep:
+            self._estimate_missing = False  # the estimator is alive: wait for it again
+            late = self.inputs.late
             self._add('estimate', msg)
+            if self.inputs.late > late and (self._input is None or stamp_to_seconds(
+                    msg.header.stamp) > self._input.t):
+                self._input = controller_input_from_message(msg)  # late, but the newest
         else:
             self._input = controller_input_from_message(msg)
             u_operator = 0.0 if self._newest_operator is None else self._newest_operator[1]

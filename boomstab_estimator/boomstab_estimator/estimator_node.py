@@ -10,7 +10,7 @@ operator command stamped t_k have arrived, with u_valve = the valve command stam
 i.e. the command the valve held over [t_{k-1}, t_k] (0, valve neutral, before the first step,
 as the in-process loop). If that command has not arrived within ``valve_command_timeout_s``
 (wall clock) the plant has integrated the operator's command of step k-1, so that is used
-(counted; while commands keep missing the node does not wait again).
+(counted; the node does not wait again until a valve command arrives).
 
 ``lockstep: false`` (a rig): step k is estimated once both pressures stamped t_k have arrived
 (one acquisition), with the newest operator and valve commands (0 before the first).
@@ -121,6 +121,7 @@ class EstimatorNode:
 
     # -- callbacks ---------------------------------------------------------------------
     def _on_valve_command(self, msg: Any) -> None:
+        self._valve_missing = False  # the controller is alive: wait for its commands again
         self._newest_valve = float(msg.command)
         self._valve_by_stamp[stamp_to_nanoseconds(msg.header.stamp)] = float(msg.command)
 

@@ -4,8 +4,8 @@ Optionally a fake recorder: publishes ``recorder/progress`` (rosgraph_msgs/Clock
 newest stamp for which every recorded topic has arrived, after ``--delay-ms`` per update (a
 slow disk), and logs how far ahead of that progress the plant's ``/clock`` ran.
 
-    python node_observer.py --out FILE [--recorder] [--delay-ms 1] [--track plant] \
-        --ros-args -r __ns:=/boom
+    python node_observer.py --out FILE [--recorder] [--delay-ms 1] [--hold-at-ms 100] \
+        [--track plant] --ros-args -r __ns:=/boom
 """
 
 from __future__ import annotations
@@ -63,6 +63,8 @@ class Observer:
         self.node = node
         self.out = open(options.out, 'w', encoding='utf-8')  # noqa: SIM115 - closed in run
         self.delay_s = options.delay_ms / 1000.0
+        self.hold_ns = None if options.hold_at_ms is None else round(options.hold_at_ms * 1e6)
+        self.hold_s = options.hold_s
         self.recorder = options.recorder
         self.newest: dict[str, int] = {}
         self.progress_ns = -1
@@ -105,6 +107,9 @@ class Observer:
             msg = message_type('rosgraph_msgs/msg/Clock')()
             set_stamp_ns(msg.clock, written)
             self.progress_pub.publish(msg)
+            if self.hold_ns is not None and written >= self.hold_ns:
+                self.hold_ns = None
+                time.sleep(self.hold_s)  # a stalled disk: the plant must stop W steps ahead
 
     def run(self) -> int:
         """Wait until every topic has a matched writer, then (recorder) announce progress.
@@ -132,6 +137,9 @@ def main() -> int:
     parser.add_argument('--out', required=True)
     parser.add_argument('--recorder', action='store_true')
     parser.add_argument('--delay-ms', type=float, default=0.0)
+    parser.add_argument('--hold-at-ms', type=float, default=None,
+                        help='once this stamp is written, stall for --hold-s seconds')
+    parser.add_argument('--hold-s', type=float, default=1.0)
     parser.add_argument('--track', choices=('all', 'plant'), default='all',
                         help='topics that make a step "written": all, or only the plant\'s')
     options = parser.parse_args(remove_ros_args(sys.argv[1:]))

@@ -1,10 +1,10 @@
 """The three nodes as separate processes on the DDS backend close the loop in lockstep.
 
 One run (module fixture): plant_node and estimator_node started with ``python -m``,
-controller_node through its console script, and a slow fake recorder (the observer) that the
-plant may run at most RECORDER_WINDOW steps ahead of. The run is compared with the same cores
-chained in this process (tests/nodes/inprocess_chain.py) and with
-boomstab_bringup.closed_loop.run_closed_loop.
+controller_node through its console script, and a slow fake recorder (the observer, which also
+stalls for a second once) that the plant may run at most RECORDER_WINDOW steps ahead of. The
+run is compared with the same cores chained in this process (tests/nodes/inprocess_chain.py)
+and with boomstab_bringup.closed_loop.run_closed_loop.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from nodes_support import (  # type: ignore[import-not-found]
 
 DURATION_S = 0.4  # s of simulated time: 400 steps of 1 ms
 RECORDER_WINDOW = 4  # steps the plant may run ahead of the recorder
+HOLD_AT_MS = 100  # the fake recorder stalls for 1 s once it has written t = 100 ms
 ESTIMATE_FIELDS = ('p_chamber_piston', 'p_chamber_rod', 'x_hat', 'v_hat', 'x_ideal', 'x_error',
                    'dx_error', 'x_error_norm', 'dx_error_norm', 'mode')
 
@@ -51,7 +52,8 @@ def lockstep_run(module_launcher: NodeLauncher) -> LockstepRun:
     scenario = write_scenario(module_launcher.workdir / 'short.yaml', DURATION_S)
     out = module_launcher.workdir / 'observed.jsonl'
     diagnostics = ['-p', 'diagnostics_period_s:=0.1']
-    module_launcher.observer(out, '--recorder', '--delay-ms', '1')
+    module_launcher.observer(out, '--recorder', '--delay-ms', '0.2', '--hold-at-ms',
+                             str(HOLD_AT_MS), '--hold-s', '1.0')
     module_launcher.node('estimator_node', *diagnostics)
     module_launcher.node('controller_node', *diagnostics, console_script=True)
     started = time.monotonic()
@@ -106,8 +108,10 @@ def test_multi_process_equals_in_process_chain(lockstep_run: LockstepRun) -> Non
     assert np.ptp(chain.p_chamber_piston_true) > 1e6  # Pa: the boom really moved
     corrections = _series(lockstep_run, 'controller/state', 'correction')
     assert np.max(np.abs(corrections)) > 1e-3
-    sources = {int(row['source']) for row in lockstep_run.observations['valve/command'].values()}
-    assert sources == {1}  # CONTROLLER throughout: no fallback in a healthy lockstep run
+    # Source FALLBACK (2) exactly where the in-process controller fell back, else CONTROLLER.
+    sources = _series(lockstep_run, 'valve/command', 'source')
+    np.testing.assert_array_equal(sources, [2 if fell_back else 1 for fell_back in chain.fallback])
+    assert not all(chain.fallback)
     loop_rate = re.search(r'\((\d+) steps/s\)', lockstep_run.plant_stderr)
     print(f'max abs difference multi-process vs in-process: {worst:g}; plant loop '
           f'{loop_rate.group(1) if loop_rate else "?"} steps/s over DDS (slow recorder, '
@@ -147,7 +151,11 @@ def test_plant_stays_within_the_recorder_window(lockstep_run: LockstepRun) -> No
         written_k = -1 if record['progress_ns'] < 0 else record['progress_ns'] // dt_ns
         leads.append(stamp // dt_ns - written_k)
     assert max(leads) <= RECORDER_WINDOW
-    assert max(leads) == RECORDER_WINDOW  # the slow recorder really held the plant back
+    # While the recorder stalled at t = 100 ms the plant ran exactly the window ahead, no more.
+    stalled = round(HOLD_AT_MS * 1e6)
+    held = [stamp for stamp, record in lockstep_run.observations['/clock'].items()
+            if record['progress_ns'] == stalled]
+    assert max(held) == stalled + RECORDER_WINDOW * dt_ns
 
 
 def test_diagnostics_report_no_timeouts(lockstep_run: LockstepRun) -> None:
@@ -160,4 +168,8 @@ def test_diagnostics_report_no_timeouts(lockstep_run: LockstepRun) -> None:
     assert int(plant[-1]['recorder_waits']) > 0
     assert estimator[-1]['valve_command_timeouts'] == '0'
     assert controller[-1]['estimate_timeouts'] == '0'
-    assert controller[-1]['fallbacks'] == '0'
+    reported_until = float(controller[-1]['t_s']) * 1e9
+    assert int(controller[-1]['fallbacks']) == sum(
+        fell_back for stamp, fell_back in zip(lockstep_run.chain.stamps_ns,
+                                              lockstep_run.chain.fallback, strict=True)
+        if stamp <= reported_until)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,8 +17,9 @@ from nodes_support import BIN, MODULES, random_domain_id  # type: ignore[import-
 
 from boomstab_controller.controller_node import ControllerNode, ControllerNodeOptions
 from boomstab_controller.core import ControllerParams, load_controller_params
+from boomstab_middleware import message_type
 from boomstab_middleware.dds_backend import DdsContext, DdsNode
-from boomstab_middleware.nodekit import yaml_value_comments
+from boomstab_middleware.nodekit import set_stamp_ns, yaml_value_comments
 from boomstab_sim.core.params import default_plant_param_path, load_plant_params
 from boomstab_sim.plant_node import PlantNode
 
@@ -123,3 +125,37 @@ def test_overrides_reach_the_core_and_options(context: DdsContext, tmp_path: Pat
     assert isinstance(app.params, ControllerParams)
     assert app.options == ControllerNodeOptions(estimate_timeout_s=0.25)
     assert app.core.params == expected
+
+
+def _stamped(type_name: str, t_ns: int, **fields: Any) -> Any:
+    msg = message_type(type_name)(**fields)
+    set_stamp_ns(msg.header.stamp, t_ns)
+    return msg
+
+
+def test_controller_waits_again_once_a_late_estimate_arrives(context: DdsContext) -> None:
+    """One slow estimate must not leave the controller racing ahead of the estimator."""
+    node = _node(context, 'controller_node', '-p', 'estimate_timeout_s:=0.01')
+    app: Any = ControllerNode(node)
+    estimate = 'boomstab_msgs/msg/Estimate'
+    operator = 'boomstab_msgs/msg/ValveCommand'
+    step_ns = 1_000_000
+    app._on_operator_command(_stamped(operator, 0, command=0.5))
+    app._on_estimate(_stamped(estimate, 0, x_error=1e-4))
+    app.process()
+    assert app.counters['commands'] == 1
+    app._on_operator_command(_stamped(operator, step_ns, command=0.5))
+    app.process()
+    assert app.counters['commands'] == 1  # waits for the estimate of t_1
+    time.sleep(0.02)
+    app.process()
+    assert app.counters == {**app.counters, 'commands': 2, 'estimate_timeouts': 1}
+    app._on_estimate(_stamped(estimate, step_ns, x_error=2e-4))  # late
+    assert app._input.t == step_ns / 1e9  # still the newest input
+    app._on_operator_command(_stamped(operator, 2 * step_ns, command=0.5))
+    app.process()
+    assert app.counters['commands'] == 2  # the estimator is alive again: wait for t_2
+    app._on_estimate(_stamped(estimate, 2 * step_ns, x_error=3e-4))
+    app.process()
+    assert app.counters['commands'] == 3
+    assert app.core.diagnostics().fallback_updates == 0
