@@ -14,7 +14,7 @@ import pytest
 import yaml
 from rosbags.rosbag2 import Reader
 
-from boomstab_bringup.recording import reindex_bag
+from boomstab_bringup import cli
 from boomstab_bringup.recording.cdr import message_cdr, to_rosbags_message
 from boomstab_bringup.recording.topics import (
     TopicSpec,
@@ -195,13 +195,14 @@ def test_sigkilled_recorder_loses_at_most_the_last_second(tmp_path: Path) -> Non
         run.close()
     published = run.published(output)
     assert not (run.bag / 'metadata.yaml').exists()
-    counts = reindex_bag(run.bag)
+    # The documented recovery command.
+    assert cli.main(['reindex', str(run.bag)]) == 0
     with Reader(run.bag) as reader:
         conns = {c.topic: c for c in reader.connections}
         stamps = [t for _, t, _ in reader.messages([conns['/clock']])]
     # What was flushed is whole and in order, from step 0 with no gap ...
     assert stamps == [k * 1_000_000 for k in range(len(stamps))]
-    assert counts['/clock'] == len(stamps) >= 2500
+    assert len(stamps) >= 2500
     # ... and what is missing is at most the last second of the run.
     lost_s = (published['/clock'] - len(stamps)) * 1e-3
     assert 0 <= lost_s <= 1.0, f'lost {lost_s} s'

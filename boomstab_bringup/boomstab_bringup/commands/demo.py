@@ -3,7 +3,8 @@
 1. the bringup twice on the paper scenario (seed Figure 14), DDS backend, lockstep: no control
    (``DIR/no_control``) and fuzzy PD (``DIR/fuzzy_pd``), each a bag, logs and metrics.json;
 2. both bags through ``boomstab replay`` (``DIR/replay/<run>``: bag with the replayed
-   estimates, accuracy.json);
+   estimates, accuracy.json, replay.log), each started as soon as its bag is complete, so the
+   first replay runs beside the second bringup (niced);
 3. ``DIR/report.md`` with Table 6 beside the paper, the Figures 15-20 (``DIR/figures``), the
    bags and their sizes; ``DIR/demo.json`` with the wall time of each stage.
 
@@ -14,12 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
+import subprocess
 import sys
 import time
 from pathlib import Path
 
-from boomstab_bringup import cli
 from boomstab_bringup.bringup import BringupOptions, run_bringup
 from boomstab_bringup.report import ReportRun, write_report
 
@@ -42,6 +44,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--quiet', action='store_true', help='no progress display')
 
 
+def _start_replay(run_info: ReportRun) -> subprocess.Popen[bytes]:
+    """``boomstab replay <run>/bag --out replay/<run>`` as a niced child, output to replay.log."""
+    assert run_info.replay_dir is not None
+    run_info.replay_dir.mkdir(parents=True, exist_ok=True)
+    argv = [sys.executable, '-m', 'boomstab_bringup.cli', 'replay',
+            str(run_info.run_dir / 'bag'), '--out', str(run_info.replay_dir)]
+    print(f'== boomstab replay {run_info.run_dir / "bag"} --out {run_info.replay_dir} '
+          '(in the background)', flush=True)
+    with (run_info.replay_dir / 'replay.log').open('wb') as log:
+        return subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, preexec_fn=_nice)  # noqa: PLW1509
+
+
+def _nice() -> None:  # runs in the child between fork and exec
+    os.nice(10)
+
+
 def _clean(out: Path) -> None:
     for name in OUTPUTS:
         path = out / name
@@ -58,31 +77,38 @@ def run(args: argparse.Namespace) -> int:
     _clean(out)
     stages: dict[str, float] = {}
     started = time.monotonic()
-    runs = []
-    for label, controller, folder in RUNS:
-        print(f'== bringup: {label} (controller {controller}, DDS, lockstep) -> {out / folder}',
-              flush=True)
-        stage = time.monotonic()
-        result = run_bringup(BringupOptions(
-            scenario=args.scenario, controller=controller, out=out / folder, backend='dds',
-            domain_id=args.domain_id, progress=not args.quiet))
-        stages[f'bringup_{folder}_s'] = round(time.monotonic() - stage, 2)
-        if result.status != 0:
-            print(f'demo: bringup {label} failed: {result.message}', file=sys.stderr)
-            return result.status
-        runs.append(ReportRun(label=label, controller=controller, run_dir=out / folder,
-                              replay_dir=out / 'replay' / folder))
-    for run_info in runs:
-        assert run_info.replay_dir is not None
-        print(f'== boomstab replay {run_info.run_dir / "bag"} --out {run_info.replay_dir}',
-              flush=True)
-        stage = time.monotonic()
-        status = cli.main(['replay', str(run_info.run_dir / 'bag'),
-                           '--out', str(run_info.replay_dir)])
-        stages[f'replay_{run_info.run_dir.name}_s'] = round(time.monotonic() - stage, 2)
-        if status != 0:
-            print(f'demo: replay of {run_info.run_dir / "bag"} failed', file=sys.stderr)
-            return status
+    runs: list[ReportRun] = []
+    replays: dict[str, tuple[subprocess.Popen[bytes], float]] = {}
+    try:
+        for label, controller, folder in RUNS:
+            print(f'== bringup: {label} (controller {controller}, DDS, lockstep) -> '
+                  f'{out / folder}', flush=True)
+            stage = time.monotonic()
+            result = run_bringup(BringupOptions(
+                scenario=args.scenario, controller=controller, out=out / folder,
+                backend='dds', domain_id=args.domain_id, progress=not args.quiet))
+            stages[f'bringup_{folder}_s'] = round(time.monotonic() - stage, 2)
+            if result.status != 0:
+                print(f'demo: bringup {label} failed: {result.message}', file=sys.stderr)
+                return result.status
+            run_info = ReportRun(label=label, controller=controller, run_dir=out / folder,
+                                 replay_dir=out / 'replay' / folder)
+            runs.append(run_info)
+            # The replay runs beside the next bringup (niced: the lockstep loop goes first).
+            replays[folder] = (_start_replay(run_info), time.monotonic())
+        for folder, (process, started_at) in replays.items():
+            status = process.wait()
+            stages[f'replay_{folder}_s'] = round(time.monotonic() - started_at, 2)
+            if status != 0:
+                print(f'demo: boomstab replay of {out / folder / "bag"} failed (status '
+                      f'{status}; see {out / "replay" / folder / "replay.log"})',
+                      file=sys.stderr)
+                return status
+    finally:
+        for process, _ in replays.values():
+            if process.poll() is None:
+                process.kill()
+                process.wait()
     stage = time.monotonic()
     scenario_name = args.scenario.stem if args.scenario is not None else 'paper'
     report = write_report(out, runs, scenario_name=scenario_name)
@@ -90,6 +116,9 @@ def run(args: argparse.Namespace) -> int:
     stages['total_s'] = round(time.monotonic() - started, 2)
     (out / 'demo.json').write_text(json.dumps({'wall_time': stages}, indent=2) + '\n',
                                    encoding='utf-8')
+    for run_info in runs:
+        assert run_info.replay_dir is not None
+        print((run_info.replay_dir / 'replay.log').read_text(encoding='utf-8').strip())
     print(f'\ndemo done in {stages["total_s"]:.0f} s:')
     print(f'  report     {report}')
     print(f'  figures    {out / "figures"}')
