@@ -15,7 +15,8 @@ from boomstab_estimator.core import Estimate, Estimator, EstimatorMode, Estimato
 # No spool lag and no hose volumes: then a chosen position and chamber pressure history gives
 # the valve flow and work-port pressure in closed form (Eqs. 20, 32).
 STATIC = EstimatorParams(spool_wn_rad_s=0.0, spool_full_stroke_time_s=0.0,
-                         line_volume_extend_m3=0.0, line_volume_retract_m3=0.0)
+                         line_volume_extend_m3=0.0, line_volume_retract_m3=0.0,
+                         valve_max_flow_m3s=2.5e-4)
 DT = 1e-3
 
 

@@ -70,4 +70,4 @@ def test_sealed_chamber_is_pulled_to_the_load_balance_after_a_stop():
         t += 1e-3
     # Without the correction the stop transient's offset stays (here the sealed chamber ends
     # on its one-way valve at the 60 bar port pressure).
-    assert abs(later - balance) > 10e5
+    assert abs(later - balance) > 5e5

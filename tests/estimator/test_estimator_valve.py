@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from boomstab_estimator.core.valve import SpoolModel, valve_flows
+from boomstab_estimator.core.valve import SpoolModel, supply_pressure, valve_flows
 
 
 def test_spool_step_follows_the_slew_limit_then_settles():
@@ -30,3 +30,26 @@ def test_flows_meter_in_the_open_side_and_meter_out_the_other():
     q_e, q_r = valve_flows(-1.0, p_work_extend=1e5, p_work_retract=50e5, **kwargs)
     assert q_e == 0.0
     assert q_r == pytest.approx(1.9e-4)
+
+
+def test_meter_in_flow_drops_when_the_supply_cannot_hold_the_compensator_drop():
+    kwargs = {'valve_max_flow_m3s': 1.9e-4, 'compensator_dp_pa': 10e5,
+              'meter_out_gain_ratio': 1.0, 'tank_pressure_abs_pa': 1e5}
+    full, _ = valve_flows(1.0, p_work_extend=100e5, p_work_retract=1e5,
+                          supply_pressure_abs_pa=150e5, **kwargs)
+    assert full == pytest.approx(1.9e-4)
+    _, limited = valve_flows(-1.0, p_work_extend=1e5, p_work_retract=147.5e5,
+                             supply_pressure_abs_pa=150e5, **kwargs)
+    assert limited == pytest.approx(1.9e-4 * math.sqrt(2.5e5 / 10e5))
+    _, none = valve_flows(-1.0, p_work_extend=1e5, p_work_retract=151e5,
+                          supply_pressure_abs_pa=150e5, **kwargs)
+    assert none == 0.0
+
+
+def test_supply_pressure_rises_with_the_surplus_over_the_relief():
+    low = supply_pressure(relief_abs_pa=151e5, relief_override_pa=5e5, pump_flow_m3s=4.5e-4,
+                          valve_flow_m3s=4.5e-4)
+    high = supply_pressure(relief_abs_pa=151e5, relief_override_pa=5e5, pump_flow_m3s=4.5e-4,
+                           valve_flow_m3s=0.0)
+    assert low == pytest.approx(151e5)
+    assert high == pytest.approx(156e5)

@@ -72,8 +72,13 @@ def test_shipped_constants_match_the_plant_file_they_were_calibrated_from():
     }
     for name, plant_value in pairs.items():
         assert getattr(est, name) == pytest.approx(plant_value, rel=1e-6), name
-    r_total = est.r1_pa_s_m3 + est.r_trans_extend_pa_s_m3
-    assert r_total == pytest.approx(plant.line_resistance_extend_pa_s_m3, rel=0.1)
+    # The plant's line resistance is R_trans; its one-way valve is an orifice, which the
+    # estimator's linear R1 (Eq. 20) matches at Q_max: (Q/K)^2 / Q = Q / K^2.
+    assert est.r_trans_extend_pa_s_m3 == pytest.approx(plant.line_resistance_extend_pa_s_m3)
+    assert est.r_trans_retract_pa_s_m3 == pytest.approx(plant.line_resistance_retract_pa_s_m3)
+    r_check = plant.valve_max_flow_m3s / plant.check_flow_gain**2
+    assert est.r1_pa_s_m3 == pytest.approx(r_check, rel=1e-3)
+    assert est.r2_pa_s_m3 == pytest.approx(r_check, rel=1e-3)
 
 
 @pytest.mark.parametrize('noisy', [False, True], ids=['ideal', 'noise_0.5bar'])
@@ -88,19 +93,15 @@ def test_paper_scenario_chamber_pressures_within_5_percent(noisy):
 
 
 def test_paper_scenario_position_before_the_retraction():
-    # Up to 10 s (rest, full extension, stop) the plant conserves fluid and x_hat follows x.
+    # Up to 10 s (rest, full extension, stop) x_hat follows x within a millimetre.
     block = accuracy(run('paper'), until_s=10.0)
     assert block['position_rmse_m'] <= 1e-3, block
     assert block['position_final_error_m'] <= 1e-3, block
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'plant defect: boomstab_sim model.cavitation_restore adds (floor - P)/tau to dP/dt with no '
-    'flow, which creates ~15 mm (over A2) of rod-side fluid in the retraction limit cycle of '
-    'the paper scenario; x_hat conserves fluid and ends ~15 mm above x. Remove this marker '
-    'when the plant conserves fluid (the test then passes or fails on the estimator alone).'))
-def test_paper_scenario_position_targets_over_the_whole_run():
-    block = accuracy(run('paper'))
+@pytest.mark.parametrize('noisy', [False, True], ids=['ideal', 'noise_0.5bar'])
+def test_paper_scenario_position_targets_over_the_whole_run(noisy):
+    block = accuracy(run('paper', noisy=noisy))
     assert block['position_rmse_m'] <= 5e-3, block
     assert block['position_final_error_m'] <= 5e-3, block
 
@@ -116,16 +117,16 @@ def test_other_command_profiles_meet_the_targets(name):
 @pytest.mark.parametrize('name', ['mass_0p5', 'mass_1p5'])
 def test_other_loads_after_the_first_motion(name):
     # The sealed chamber pressures at power-up are a parameter (nominal load); from the first
-    # motion on the estimator learns the load, so score from the start of the extension (2 s).
+    # motion on the estimator learns the load, so the pressures are scored from the start of
+    # the extension (2 s); the position over the whole run.
     record = run(name)
     block = accuracy(record, since_s=2.0)
     limit = 0.05 * largest_chamber_pressure(record)
     assert block['p_chamber_piston_rmse_pa'] <= limit, block
     assert block['p_chamber_rod_rmse_pa'] <= limit, block
-    # Before the (cavitating) retraction the position follows the plant within 2 mm.
-    extension = (record.t >= 2.0) & (record.t <= 10.0)
-    error = record.estimator['x_hat'][extension] - record.signals['position'][extension]
-    assert np.max(np.abs(error)) <= 2e-3
+    whole = accuracy(record)
+    assert whole['position_rmse_m'] <= 5e-3, whole
+    assert whole['position_final_error_m'] <= 5e-3, whole
 
 
 class Dither:

@@ -42,7 +42,7 @@ from boomstab_estimator.core.position import (
     clamp_to_stroke,
     position_increment,
 )
-from boomstab_estimator.core.valve import SpoolModel, valve_flows
+from boomstab_estimator.core.valve import SpoolModel, supply_pressure, valve_flows
 
 __all__ = ['Estimate', 'Estimator', 'EstimatorMode']
 
@@ -235,11 +235,15 @@ class Estimator:
             mode, self._modes.stop_mode_equations(),
             stop_after_retraction_piston=self._retraction_sources[0],
             stop_after_retraction_rod=self._retraction_sources[1])
+        p_supply = supply_pressure(
+            relief_abs_pa=p.atmospheric_pressure_abs_pa + p.relief_setting_pa,
+            relief_override_pa=p.relief_override_pa, pump_flow_m3s=p.pump_flow_m3s,
+            valve_flow_m3s=p.valve_max_flow_m3s * abs(spool))
         q_extend, q_retract = valve_flows(
             spool, p_work_extend=p_we, p_work_retract=p_wr,
             valve_max_flow_m3s=p.valve_max_flow_m3s, compensator_dp_pa=p.compensator_dp_pa,
             meter_out_gain_ratio=p.meter_out_gain_ratio,
-            tank_pressure_abs_pa=p.tank_pressure_abs_pa)
+            tank_pressure_abs_pa=p.tank_pressure_abs_pa, supply_pressure_abs_pa=p_supply)
         volume_extend = 0.5 * (self._q_extend + q_extend) * dt
         volume_retract = 0.5 * (self._q_retract + q_retract) * dt
 

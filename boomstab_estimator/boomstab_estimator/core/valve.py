@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ['SpoolModel', 'valve_flows']
+__all__ = ['SpoolModel', 'supply_pressure', 'valve_flows']
 
 _MAX_WN_DT_PER_SUBSTEP = 0.2  # semi-implicit Euler sub-step size (accuracy ~1 % at 0.2)
 
@@ -78,6 +78,7 @@ def valve_flows(
     compensator_dp_pa: float,
     meter_out_gain_ratio: float,
     tank_pressure_abs_pa: float,
+    supply_pressure_abs_pa: float = math.inf,
 ) -> tuple[float, float]:
     """Net valve flows (m^3/s) INTO the extension and retraction lines (Eqs. 2, 16).
 
@@ -85,6 +86,9 @@ def valve_flows(
     side is opened to tank through the spool's meter-out edge, an orifice with the same gain
     scaled by ``meter_out_gain_ratio``: ``-K_out x_v sqrt(P_w - P_tank)``, where
     ``K_out = ratio * Q_max / sqrt(P_PC)`` (Eq. 2 at the compensator drop of Eq. 1).
+    The compensator can hold the drop ``P_PC`` only while the supply allows: with the supply
+    (pump line, at most the relief pressure) less than ``P_PC`` above the work port the meter-in
+    flow falls to ``Q_max x_v sqrt((P_s - P_w) / P_PC)`` (Eq. 2 with the smaller drop).
 
     Returns:
         ``(Q_extend, Q_retract)``; positive means into the line.
@@ -92,9 +96,29 @@ def valve_flows(
     opening = min(max(spool_position, -1.0), 1.0)
     k_out = meter_out_gain_ratio * valve_max_flow_m3s / math.sqrt(compensator_dp_pa)
     if opening >= 0.0:
-        q_in = valve_max_flow_m3s * opening
+        q_in = valve_max_flow_m3s * opening * _supply_factor(
+            supply_pressure_abs_pa - p_work_extend, compensator_dp_pa)
         q_out = k_out * opening * math.sqrt(max(p_work_retract - tank_pressure_abs_pa, 0.0))
         return q_in, -q_out
-    q_in = valve_max_flow_m3s * -opening
+    q_in = valve_max_flow_m3s * -opening * _supply_factor(
+        supply_pressure_abs_pa - p_work_retract, compensator_dp_pa)
     q_out = k_out * -opening * math.sqrt(max(p_work_extend - tank_pressure_abs_pa, 0.0))
     return -q_out, q_in
+
+
+def _supply_factor(available_dp: float, compensator_dp_pa: float) -> float:
+    """``sqrt(min(dp, P_PC) / P_PC)``: 1 while the compensator holds its drop (Eq. 1)."""
+    if available_dp >= compensator_dp_pa:
+        return 1.0
+    return math.sqrt(max(available_dp, 0.0) / compensator_dp_pa)
+
+
+def supply_pressure(*, relief_abs_pa: float, relief_override_pa: float, pump_flow_m3s: float,
+                    valve_flow_m3s: float) -> float:
+    """Pump-line pressure (Pa abs) when the valve's demand leaves the rest over the relief.
+
+    The fixed pump's surplus ``Q_pump - Q_valve`` crosses the relief, which opens fully
+    ``relief_override_pa`` above its setting, so ``P_s = P_relief + override (1 - Q/Q_pump)``.
+    """
+    surplus = max(1.0 - valve_flow_m3s / pump_flow_m3s, 0.0)
+    return relief_abs_pa + relief_override_pa * surplus
