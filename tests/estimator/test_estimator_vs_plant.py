@@ -18,7 +18,7 @@ import pytest
 
 from boomstab_bringup.closed_loop import RunRecord, run_closed_loop
 from boomstab_estimator.core import Estimator, load_estimator_params
-from boomstab_estimator.core.accuracy import estimator_accuracy, targets_met
+from boomstab_estimator.core.accuracy import accuracy_from_run, estimator_accuracy, targets_met
 from boomstab_estimator.core.oscillation import ErrorFilter
 from boomstab_estimator.plots import plot_estimator_run
 from boomstab_sim.core.params import NoiseParams, load_plant_params
@@ -167,6 +167,14 @@ def test_x_error_follows_the_true_oscillation():
         corr_rate = np.corrcoef(true_error[window, 1],
                                 record.estimator['dx_error'][window])[0, 1]
         assert corr_rate > 0.9, (start, corr_rate)
+
+
+def test_metrics_block_from_a_run_record():
+    record = run('paper')
+    assert accuracy_from_run(record) == accuracy(record)
+    plain = run_closed_loop(load_scenario(scenario_dir() / 'paper.yaml'),
+                            plant_params=load_plant_params())
+    assert accuracy_from_run(plain) == {}
 
 
 def test_figures_6_7_plots_are_written(tmp_path):

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ['ESTIMATOR_TARGETS', 'estimator_accuracy', 'targets_met']
+__all__ = ['ESTIMATOR_TARGETS', 'accuracy_from_run', 'estimator_accuracy', 'targets_met']
 
 # Targets of issue 3 on the paper scenario with shipped parameters and default sensor noise.
 ESTIMATOR_TARGETS = {
@@ -69,3 +70,22 @@ def targets_met(block: dict[str, float], *, p_chamber_max_pa: float) -> dict[str
         'position_final_error_m': (block['position_final_error_m']
                                    <= ESTIMATOR_TARGETS['position_final_error_m']),
     }
+
+
+def accuracy_from_run(record: Any) -> dict[str, float]:
+    """The ``estimator`` block from a run record, or ``{}`` if it has no estimator signals.
+
+    ``record`` needs mappings ``estimator`` (``p_chamber_piston``, ``p_chamber_rod``, ``x_hat``)
+    and ``signals`` (the plant truth ``p_chamber_piston``, ``p_chamber_rod``, ``position``), as
+    ``boomstab_bringup.closed_loop.RunRecord`` has.
+    """
+    estimate = record.estimator
+    if not estimate:
+        return {}
+    truth = record.signals
+    return estimator_accuracy(
+        p_chamber_piston_estimate=estimate['p_chamber_piston'],
+        p_chamber_piston_true=truth['p_chamber_piston'],
+        p_chamber_rod_estimate=estimate['p_chamber_rod'],
+        p_chamber_rod_true=truth['p_chamber_rod'],
+        position_estimate=estimate['x_hat'], position_true=truth['position'])
