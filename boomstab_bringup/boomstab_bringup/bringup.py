@@ -381,11 +381,20 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     if notes:
         result.message = '\n'.join(filter(None, [result.message, *notes]))
     if result.status == 0 and (bag / 'metadata.yaml').is_file():
-        result.metrics_path, result.metrics = write_bag_metrics(
-            bag, out, scenario_path=scenario_path, controller=options.controller,
-            extra={'backend': options.backend, 'mode': 'realtime' if options.realtime
-                   else 'lockstep', 'wall_s': round(result.wall_s, 3),
-                   'recorded_messages': sum(result.recorded.values())})
+        from boomstab_bringup.recording.bagread import BagReadError  # noqa: PLC0415
+
+        try:
+            result.metrics_path, result.metrics = write_bag_metrics(
+                bag, out, scenario_path=scenario_path, controller=options.controller,
+                extra={'backend': options.backend, 'mode': 'realtime' if options.realtime
+                       else 'lockstep', 'wall_s': round(result.wall_s, 3),
+                       'recorded_messages': sum(result.recorded.values())})
+        except (BagReadError, ValueError, KeyError) as exc:
+            result.status = 1
+            result.message = f'metrics.json not written: {bag} is not usable ({exc})'
+    elif result.status == 0:
+        result.status = 1
+        result.message = '\n'.join(filter(None, [result.message, f'no complete bag in {bag}']))
     return result
 
 

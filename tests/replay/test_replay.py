@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from rosbags.rosbag2 import Reader
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from boomstab_bringup import cli
 from boomstab_bringup.closed_loop import run_closed_loop
@@ -177,3 +177,21 @@ def test_not_a_bag_and_bad_topic_files(tmp_path: Path) -> None:
 def test_shipped_topic_map_is_the_default() -> None:
     shipped = Path(__file__).parents[2] / 'boomstab_bringup' / 'config' / 'replay_topics.yaml'
     assert load_topic_map(shipped) == load_topic_map(None)
+
+
+def test_sqlite3_bag_from_another_recorder(recorded, tmp_path: Path) -> None:
+    """A rosbag2 bag in sqlite3 storage (ros2 bag record's other format) replays the same."""
+    bag, _ = recorded
+    typestore = get_typestore()
+    sqlite_bag = tmp_path / 'sqlite_bag'
+    with Reader(bag) as reader, Writer(sqlite_bag, version=8,
+                                       storage_plugin=StoragePlugin.SQLITE3) as writer:
+        connections = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=typestore)
+                       for c in reader.connections}
+        for conn, t_ns, raw in reader.messages():
+            writer.write(connections[conn.id], t_ns, raw)
+    assert list(sqlite_bag.glob('*.db3'))
+    from_mcap = replay_bag(bag, tmp_path / 'a')
+    from_sqlite = replay_bag(sqlite_bag, tmp_path / 'b')
+    assert from_sqlite.estimates == from_mcap.estimates == STEPS
+    assert from_sqlite.accuracy['estimator'] == from_mcap.accuracy['estimator']
