@@ -309,7 +309,7 @@ def write_bag_metrics(bag: Path, out: Path, *, scenario_path: Path, controller: 
         read_loop_bag,
         run_record_from_bag,
     )
-    from boomstab_estimator.core.accuracy import estimator_accuracy  # noqa: PLC0415
+    from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415
     from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415
     from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
 
@@ -317,15 +317,11 @@ def write_bag_metrics(bag: Path, out: Path, *, scenario_path: Path, controller: 
     scenario = load_scenario(scenario_path)
     record = run_record_from_bag(loop, scenario=scenario, plant_params=load_plant_params())
     metrics = summary_metrics(record, controller=controller)
-    if 'x_hat' in loop.estimator:
+    if 'estimator' not in metrics:
         with contextlib.suppress(ValueError):  # NaN where a topic missed a step
-            metrics['estimator'] = estimator_accuracy(
-                p_chamber_piston_estimate=loop.estimator['p_chamber_piston'],
-                p_chamber_piston_true=loop.signals['p_chamber_piston'],
-                p_chamber_rod_estimate=loop.estimator['p_chamber_rod'],
-                p_chamber_rod_true=loop.signals['p_chamber_rod'],
-                position_estimate=loop.estimator['x_hat'],
-                position_true=loop.signals['position'])
+            block = accuracy_from_run(record)
+            if block:
+                metrics['estimator'] = block
     metrics['bringup'] = {'bag': str(bag), 'samples': int(loop.t.size), **(extra or {})}
     path = write_metrics(out / 'metrics.json', metrics)
     return path, metrics
