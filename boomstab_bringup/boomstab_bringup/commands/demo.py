@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import random
 import shutil
 import subprocess
 import sys
@@ -40,7 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--scenario', type=Path, default=None,
                         help='scenario YAML (default: the paper profile, seed Figure 14)')
     parser.add_argument('--domain-id', type=int, default=None,
-                        help='ROS_DOMAIN_ID for the nodes (default: inherited, else 0)')
+                        help='ROS_DOMAIN_ID for the nodes (default: $ROS_DOMAIN_ID if set, else '
+                             'a random one in [100, 200], so that other DDS processes on this '
+                             'machine cannot cross-talk with the demo)')
     parser.add_argument('--quiet', action='store_true', help='no progress display')
 
 
@@ -75,6 +78,11 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     _clean(out)
+    domain_id = args.domain_id
+    if domain_id is None and not os.environ.get('ROS_DOMAIN_ID', '').strip():
+        domain_id = random.SystemRandom().randint(100, 200)
+    shown = domain_id if domain_id is not None else os.environ['ROS_DOMAIN_ID']
+    print(f'demo: ROS_DOMAIN_ID {shown}', flush=True)
     stages: dict[str, float] = {}
     started = time.monotonic()
     runs: list[ReportRun] = []
@@ -86,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
             stage = time.monotonic()
             result = run_bringup(BringupOptions(
                 scenario=args.scenario, controller=controller, out=out / folder,
-                backend='dds', domain_id=args.domain_id, progress=not args.quiet))
+                backend='dds', domain_id=domain_id, progress=not args.quiet))
             stages[f'bringup_{folder}_s'] = round(time.monotonic() - stage, 2)
             if result.status != 0:
                 print(f'demo: bringup {label} failed: {result.message}', file=sys.stderr)
