@@ -16,8 +16,9 @@ A node on the middleware seam like the others, in its own process::
 - On the DDS backend the received sample is not decoded at all: the recorder gives its message
   classes a ``deserialize`` that keeps the serialized sample as it came off the wire (the
   reader hands every sample to ``deserialize``), and reads the stamp straight from the CDR
-  bytes. That halves the recorder's CPU time per message (it used to decode and re-encode each
-  one); other backends decode, and the recorder re-encodes through the typestore.
+  bytes: about 52 instead of 64 us of CPU per message (measured; it used to decode and re-encode
+  each one). On rclpy the subscriptions are created with ``raw=True`` (rclpy's own option), so the
+  recorder gets the serialized message as rosbag2 does (not exercised here: no ROS 2).
 - Start-up: the ``recorder/progress`` publisher is created only once every subscription has
   matched its publishers (``publishers=N`` in the spec) and ``match_grace_s`` more have passed
   (so the publishers have seen the recorder's readers too), or after ``match_timeout_s``. The
@@ -185,9 +186,14 @@ class Recorder:
             reliability=Reliability.RELIABLE if spec.reliable else Reliability.BEST_EFFORT,
             history=History.KEEP_ALL)
         msg_class = message_type(spec.msgtype)
-        raw = _receive_raw(msg_class)
-        subscription = self.node.create_subscription(
-            msg_class, spec.name, self._writer_for(topic, spec, raw=raw), reader_qos)
+        if backend_name() == 'rclpy':  # rclpy hands over the serialized message itself
+            subscription = self.node.create_subscription(
+                msg_class, spec.name, self._writer_for(topic, spec, raw=True), reader_qos,
+                raw=True)
+        else:
+            raw = _receive_raw(msg_class)
+            subscription = self.node.create_subscription(
+                msg_class, spec.name, self._writer_for(topic, spec, raw=raw), reader_qos)
         self._subscriptions.append((spec, subscription))
         if spec.step:
             self._step_topics.append(topic)
@@ -198,7 +204,10 @@ class Recorder:
         read_stamp = _stamp_reader(self._typestore, msgtype)
 
         def on_message(msg: Any) -> None:
-            cdr = getattr(msg, _RAW_ATTRIBUTE, None) if raw else None
+            if isinstance(msg, (bytes, bytearray, memoryview)):  # rclpy, raw=True
+                cdr: bytes | None = bytes(msg)
+            else:
+                cdr = getattr(msg, _RAW_ATTRIBUTE, None) if raw else None
             if cdr is not None:
                 stamp_ns = read_stamp(cdr) if read_stamp is not None else None
             else:
