@@ -48,10 +48,19 @@ pytestmark = [
 
 
 def _ros_env(domain_id: int) -> dict[str, str]:
+    """Environment of the ROS side; ``$BOOMSTAB_ROS_MSGS_PREFIX`` is a CMake install prefix
+    of boomstab_msgs built against that ROS (see make_ros_venv.sh)."""
     env = {k: v for k, v in os.environ.items() if k != 'BOOMSTAB_MIDDLEWARE'}
+    paths = [str(MIDDLEWARE_SRC)]
+    prefix = os.environ.get('BOOMSTAB_ROS_MSGS_PREFIX', '')
+    if prefix:
+        paths += [str(p) for p in Path(prefix).glob('lib/python3*/site-packages')]
+        env['LD_LIBRARY_PATH'] = os.pathsep.join(
+            filter(None, [f'{prefix}/lib', env.get('LD_LIBRARY_PATH', '')]))
+        env['AMENT_PREFIX_PATH'] = os.pathsep.join(
+            filter(None, [prefix, env.get('AMENT_PREFIX_PATH', '')]))
     env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONPATH=os.pathsep.join(filter(None, [str(MIDDLEWARE_SRC),
-                                                        env.get('PYTHONPATH', '')])))
+               PYTHONPATH=os.pathsep.join(filter(None, [*paths, env.get('PYTHONPATH', '')])))
     return env
 
 
@@ -233,3 +242,41 @@ def test_ros_deserialises_and_reserialises_our_bytes_unchanged(domain_id: int) -
     assert "fluid_pressure=6500000.0" in out['sensor_msgs/msg/FluidPressure']['repr']
     assert "key='steps', value='15000'" in out['diagnostic_msgs/msg/DiagnosticArray']['repr']
     assert 'sec=12, nanosec=345000000' in out['sensor_msgs/msg/FluidPressure']['repr']
+
+
+def test_lockstep_ping_pong_with_an_rclpy_node_on_boomstab_msgs(domain_id: int) -> None:
+    assert ROS_PYTHON is not None
+    env = _ros_env(domain_id)
+    if subprocess.run([ROS_PYTHON, '-c', 'import boomstab_msgs.msg'], env=env, check=False,
+                      capture_output=True).returncode != 0:
+        pytest.skip('boomstab_msgs not built for the ROS Python (BOOMSTAB_ROS_MSGS_PREFIX)')
+    from boomstab_middleware import DEFAULT_QOS  # noqa: PLC0415
+    from boomstab_middleware.dds_backend import DdsContext, DdsNode  # noqa: PLC0415
+    from boomstab_middleware.waiting import publish_until, spin_until  # noqa: PLC0415
+
+    ValveCommand = message_type('boomstab_msgs/msg/ValveCommand')
+    echo = subprocess.Popen([ROS_PYTHON, str(HERE / 'middleware_peer.py'), 'echo'], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    context = DdsContext(domain_id=domain_id)
+    try:
+        node = DdsNode('plant_node', context=context)
+        pongs: list[Any] = []
+        pub = node.create_publisher(ValveCommand, '/ping', DEFAULT_QOS)
+        node.create_subscription(ValveCommand, '/pong', pongs.append, DEFAULT_QOS)
+        first = ValveCommand(command=0.0, source=ValveCommand.OPERATOR)
+        assert publish_until(node, pub, first, lambda: bool(pongs), resend_sec=0.5,
+                             timeout_sec=30.0), echo.stderr
+        answered = len(pongs)
+        for k in range(1, 21):  # lockstep: the next command only after the answer
+            command = ValveCommand(command=k / 20.0, source=ValveCommand.CONTROLLER)
+            command.header.stamp.nanosec = k * 1_000_000
+            pub.publish(command)
+            assert spin_until(node, lambda n=answered + k: len(pongs) >= n, timeout_sec=10.0)
+        tail = pongs[answered:]
+        assert [p.command for p in tail] == [k / 20.0 for k in range(1, 21)]
+        assert [p.header.stamp.nanosec for p in tail] == [k * 1_000_000 for k in range(1, 21)]
+        assert {p.source for p in tail} == {ValveCommand.CONTROLLER}
+    finally:
+        echo.terminate()
+        echo.wait(timeout=10)
+        context.close()
