@@ -13,6 +13,9 @@ newest estimate it has (or none), and decides (stale or missing input -> fallbac
 operator's command); the node does not wait again until an estimate arrives (a late one still
 becomes the newest input).
 
+A repeated estimate of the step last answered (the plant repeats its first step until
+answered) is answered again with the same messages; the core sees every step once.
+
 ``lockstep: false`` (a rig): each estimate is answered at once with the newest operator
 command; an operator command with no estimate for ``estimate_timeout_s`` is answered too (the
 core falls back), so the valve keeps following the joystick when the estimator stops.
@@ -104,7 +107,7 @@ class ControllerNode:
             section=NODE_NAME, descriptions=_OPTION_DESCRIPTIONS)
         self.core = Controller(self.params)
         self.counters = {'commands': 0, 'estimate_timeouts': 0, 'unanswered_steps': 0,
-                         'late_inputs': 0}
+                         'late_inputs': 0, 'repeated_answers': 0}
         self.pub_valve = node.create_publisher(
             message_type('boomstab_msgs/msg/ValveCommand'), 'valve/command', DEFAULT_QOS)
         self.pub_state = node.create_publisher(
@@ -117,12 +120,24 @@ class ControllerNode:
         self._estimate_missing = False
         self._newest_operator: tuple[int, float] | None = None
         self._fallback = False
+        self._last_answer: tuple[int, Any, Any] | None = None  # (stamp, valve, state) last sent
 
     # -- callbacks ---------------------------------------------------------------------
     def _on_estimate(self, msg: Any) -> None:
         self._estimate_seen = time.monotonic()
         if self.options.lockstep:
             self._estimate_missing = False  # the estimator is alive: wait for it again
+            stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
+            if (self._last_answer is not None and stamp_ns == self._last_answer[0]
+                    and self._input is not None and self._input.t == stamp_to_seconds(
+                        msg.header.stamp)):
+                # A repeated step (plant_node repeats step 0 until answered): repeat the
+                # answer; the core must not see the step twice.
+                for publisher, answer in zip((self.pub_valve, self.pub_state),
+                                             self._last_answer[1:], strict=True):
+                    publisher.publish(answer)
+                self.counters['repeated_answers'] += 1
+                return
             late = self.inputs.late
             self._add('estimate', msg)
             if self.inputs.late > late and (self._input is None or stamp_to_seconds(
@@ -177,8 +192,11 @@ class ControllerNode:
 
     def _answer(self, stamp_ns: int, u_operator: float) -> None:
         output = self.core.update(nanoseconds_to_seconds(stamp_ns), u_operator, self._input)
-        self.pub_valve.publish(valve_command_message(stamp_ns, output, mode=self.params.mode))
-        self.pub_state.publish(controller_state_message(stamp_ns, output))
+        self._last_answer = (stamp_ns,
+                             valve_command_message(stamp_ns, output, mode=self.params.mode),
+                             controller_state_message(stamp_ns, output))
+        self.pub_valve.publish(self._last_answer[1])
+        self.pub_state.publish(self._last_answer[2])
         self.counters['commands'] += 1
         if output.fallback != self._fallback:
             self._fallback = output.fallback

@@ -12,6 +12,9 @@ as the in-process loop). If that command has not arrived within ``valve_command_
 (wall clock) the plant has integrated the operator's command of step k-1, so that is used
 (counted; the node does not wait again until a valve command arrives).
 
+A step the plant sends again (its first, until answered) is answered again with the estimate
+already sent; the core sees every step once.
+
 ``lockstep: false`` (a rig): step k is estimated once both pressures stamped t_k have arrived
 (one acquisition), with the newest operator and valve commands (0 before the first).
 
@@ -100,7 +103,7 @@ class EstimatorNode:
             descriptions=_OPTION_DESCRIPTIONS)
         self.core = Estimator(self.params)
         self.counters = {'estimates': 0, 'valve_command_timeouts': 0, 'incomplete_steps': 0,
-                         'late_inputs': 0, 'rejected_samples': 0}
+                         'late_inputs': 0, 'repeated_estimates': 0, 'rejected_samples': 0}
         self.pub_estimate = node.create_publisher(
             message_type('boomstab_msgs/msg/Estimate'), 'estimate', DEFAULT_QOS)
         self.pub_diagnostics = diagnostics_publisher(node)
@@ -114,6 +117,7 @@ class EstimatorNode:
         self._previous: tuple[int, float] | None = None  # (stamp, u_operator) of the last step
         self._valve_missing = False
         self._last_estimate: Any = None
+        self._last_message: tuple[int, Any] | None = None  # (stamp, estimate message) last sent
         self._degraded = False
         # valve/command first: the controller waits for this subscription before subscribing.
         node.create_subscription(message_type('boomstab_msgs/msg/ValveCommand'),
@@ -126,8 +130,16 @@ class EstimatorNode:
         self._valve_by_stamp[stamp_to_nanoseconds(msg.header.stamp)] = float(msg.command)
 
     def _on_input(self, name: str, stamp: Any, value: float) -> None:
+        stamp_ns = stamp_to_nanoseconds(stamp)
+        if (name == 'extend' and self._last_message is not None
+                and stamp_ns == self._last_message[0]):
+            # The plant repeats a step whose answer it has not seen (step 0, see plant_node):
+            # repeat the estimate; the core must not see the step twice.
+            self.pub_estimate.publish(self._last_message[1])
+            self.counters['repeated_estimates'] += 1
+            return
         late = self.inputs.late
-        self.inputs.add(name, stamp_to_nanoseconds(stamp), value)
+        self.inputs.add(name, stamp_ns, value)
         self.counters['late_inputs'] += self.inputs.late - late
 
     def _on_operator_command(self, msg: Any) -> None:
@@ -172,7 +184,9 @@ class EstimatorNode:
             u_operator = group['operator'] if self.options.lockstep else self._newest_operator
             estimate = self.core.update(nanoseconds_to_seconds(stamp_ns), group['extend'],
                                         group['retract'], u_operator, u_valve)
-            self.pub_estimate.publish(estimate_message(stamp_ns, estimate))
+            message = estimate_message(stamp_ns, estimate)
+            self.pub_estimate.publish(message)
+            self._last_message = (stamp_ns, message)
             self.counters['estimates'] += 1
             self.counters['rejected_samples'] = int(estimate.rejected_samples)
             if estimate.degraded != self._degraded:

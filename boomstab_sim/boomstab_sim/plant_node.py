@@ -22,6 +22,7 @@ the rest (:class:`boomstab_sim.core.plant.Plant`).
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Sequence
@@ -63,6 +64,7 @@ class PlantNodeOptions:
     control_period_s: float = 1e-3  # s, 1 kHz control loop (seed Section 7; closed_loop's dt)
     lockstep: bool = True  # wait for each step's valve command (deterministic)
     step_timeout_s: float = 1.0  # s wall, reasoning: >> a healthy step (~1 ms here)
+    first_step_resend_s: float = 0.25  # s wall, reasoning: > Fast DDS's 80 ms first-sample gap
     match_timeout_s: float = 30.0  # s wall, reasoning: Fast DDS peers announce readers at 1 Hz
     recorder_window_steps: int = 0  # steps, 0 = do not wait for a recorder
     recorder_timeout_s: float = 30.0  # s wall without recorder progress before giving up on it
@@ -70,8 +72,9 @@ class PlantNodeOptions:
     publish_truth: bool = True  # publish truth/* (evaluation only)
 
     def __post_init__(self) -> None:
-        require_positive(self, ('control_period_s', 'step_timeout_s', 'match_timeout_s',
-                     'recorder_timeout_s', 'diagnostics_period_s'))
+        require_positive(self, ('control_period_s', 'step_timeout_s', 'first_step_resend_s',
+                                'match_timeout_s', 'recorder_timeout_s',
+                                'diagnostics_period_s'))
         period_ns = self.control_period_s * _NS_PER_S
         if abs(period_ns - round(period_ns)) > 1e-6 * max(1.0, period_ns):
             raise ValueError(f'control_period_s: must be a whole number of nanoseconds, got '
@@ -89,6 +92,8 @@ _OPTION_DESCRIPTIONS = {
                 'timeout); false: real time on a wall-clock timer with the newest command',
     'step_timeout_s': '[s] wall clock to wait for a valve command before using the operator '
                       'command (lockstep); in real time, the oldest command still used',
+    'first_step_resend_s': '[s] wall clock between resends of step 0 (operator command and '
+                           'pressures) until its valve command arrives (lockstep)',
     'match_timeout_s': '[s] wall clock to wait before step 0 for the subscribers and the '
                        'valve-command publisher to match (then start anyway, with a warning)',
     'recorder_window_steps': '[steps] run at most this many steps ahead of recorder/progress; '
@@ -125,7 +130,9 @@ class PlantNode:
         self.dt_ns = round(options.control_period_s * _NS_PER_S)
         self.n_steps = round(self.scenario.duration_s / self.dt)
         self.counters = {'steps': 0, 'step_timeouts': 0, 'rejected_valve_commands': 0,
-                         'late_valve_commands': 0, 'recorder_waits': 0, 'recorder_timeouts': 0}
+                         'late_valve_commands': 0, 'first_step_resends': 0,
+                         'recorder_waits': 0, 'recorder_timeouts': 0}
+        self._lockstep_inputs: list[tuple[Any, Any]] = []
         fluid_pressure = message_type('sensor_msgs/msg/FluidPressure')
         valve_command = message_type('boomstab_msgs/msg/ValveCommand')
         clock = message_type('rosgraph_msgs/msg/Clock')
@@ -185,9 +192,12 @@ class PlantNode:
         sample = self.plant.sample()
         u_operator = self.scenario.operator_command(nanoseconds_to_seconds(t_ns))
         self.pub_clock.publish(clock_message(t_ns))
-        self.pub_operator.publish(operator_command_message(t_ns, u_operator))
-        self.pub_extend.publish(pressure_message(t_ns, sample.p_work_extend))
-        self.pub_retract.publish(pressure_message(t_ns, sample.p_work_retract))
+        self._lockstep_inputs = [
+            (self.pub_operator, operator_command_message(t_ns, u_operator)),
+            (self.pub_extend, pressure_message(t_ns, sample.p_work_extend)),
+            (self.pub_retract, pressure_message(t_ns, sample.p_work_retract))]
+        for publisher, msg in self._lockstep_inputs:
+            publisher.publish(msg)
         if self.pub_truth:
             self.pub_truth[0].publish(pressure_message(t_ns, sample.p_chamber_piston))
             self.pub_truth[1].publish(pressure_message(t_ns, sample.p_chamber_rod))
@@ -198,17 +208,30 @@ class PlantNode:
         return u_operator
 
     def _await_valve_command(self, k: int, u_operator: float) -> float:
-        """The valve command stamped t_k, or after the step timeout the operator's command."""
+        """The valve command stamped t_k, or after the step timeout the operator's command.
+
+        Step 0's operator command and pressures are sent again every ``first_step_resend_s``
+        until its answer comes: a reader that has not yet processed the writer's announcement
+        drops what arrives (docs/middleware.md); the estimator and controller answer a repeated
+        step by repeating their answer, without running their cores again.
+        """
         t_ns = k * self.dt_ns
         self._waiting_ns = t_ns
-        deadline = time.monotonic() + self.options.step_timeout_s
+        now = time.monotonic()
+        deadline = now + self.options.step_timeout_s
+        resend_at = now + self.options.first_step_resend_s if k == 0 else math.inf
         while True:
             if self._valve is not None and self._valve[0] == t_ns:
                 return self._valve[1]
-            remaining = deadline - time.monotonic()
-            if remaining <= 0 or not self.node.ok():
+            now = time.monotonic()
+            if now >= resend_at:
+                for publisher, msg in self._lockstep_inputs:
+                    publisher.publish(msg)
+                self.counters['first_step_resends'] += 1
+                resend_at = now + self.options.first_step_resend_s
+            if deadline - now <= 0 or not self.node.ok():
                 break
-            self.node.spin_once(min(remaining, 0.1))
+            self.node.spin_once(min(min(deadline, resend_at) - now, 0.1))
         if self.node.ok():
             self.counters['step_timeouts'] += 1
             warn_counted(self.log, self.counters['step_timeouts'],

@@ -12,6 +12,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # nodes_support, inpro
 
 from nodes_support import NodeLauncher, random_domain_id  # type: ignore[import-not-found]
 
+from boomstab_middleware.dds_backend import DdsContext
+
 
 @pytest.fixture
 def launcher(tmp_path: Path) -> Iterator[NodeLauncher]:
@@ -31,3 +33,13 @@ def module_launcher(tmp_path_factory: pytest.TempPathFactory) -> Iterator[NodeLa
         yield nodes
     finally:
         nodes.close()
+
+
+@pytest.fixture
+def context() -> Iterator[DdsContext]:
+    """A DDS participant of this test process on a fresh random domain (no peers)."""
+    ctx = DdsContext(domain_id=random_domain_id())
+    try:
+        yield ctx
+    finally:
+        ctx.close()

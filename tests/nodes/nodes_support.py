@@ -155,3 +155,10 @@ def clock_count(path: Path) -> int:
     if not path.exists():
         return 0
     return path.read_text(encoding='utf-8').count('"topic": "/clock"')
+
+
+def peerless_node(context: Any, name: str, *args: str) -> Any:
+    """A DDS backend node in this process, namespace /boom (its callbacks are fed directly)."""
+    from boomstab_middleware.dds_backend import DdsNode  # noqa: PLC0415 - needs cyclonedds
+
+    return DdsNode(name, ['--ros-args', '-r', '__ns:=/boom', *args], context=context)

@@ -6,20 +6,21 @@ from __future__ import annotations
 import dataclasses
 import subprocess
 import sys
-import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import pytest
-from nodes_support import BIN, MODULES, random_domain_id  # type: ignore[import-not-found]
+from nodes_support import (  # type: ignore[import-not-found]
+    BIN,
+    MODULES,
+    peerless_node,
+    random_domain_id,
+)
 
 from boomstab_controller.controller_node import ControllerNode, ControllerNodeOptions
 from boomstab_controller.core import ControllerParams, load_controller_params
-from boomstab_middleware import message_type
-from boomstab_middleware.dds_backend import DdsContext, DdsNode
-from boomstab_middleware.nodekit import set_stamp_ns, yaml_value_comments
+from boomstab_middleware.dds_backend import DdsContext
+from boomstab_middleware.nodekit import yaml_value_comments
 from boomstab_sim.core.params import default_plant_param_path, load_plant_params
 from boomstab_sim.plant_node import PlantNode
 
@@ -84,23 +85,11 @@ def test_bad_input_exits_2_with_one_line(tmp_path: Path) -> None:
             assert part in lines[0], (part, lines[0])
 
 
-@pytest.fixture
-def context() -> Iterator[DdsContext]:
-    """A DDS participant of this test process on a fresh random domain."""
-    ctx = DdsContext(domain_id=random_domain_id())
-    try:
-        yield ctx
-    finally:
-        ctx.close()
-
-
-def _node(context: DdsContext, name: str, *args: str) -> DdsNode:
-    return DdsNode(name, ['--ros-args', '-r', '__ns:=/boom', *args], context=context)
 
 
 def test_core_parameters_are_declared_with_shipped_values_and_descriptions(
         context: DdsContext) -> None:
-    node = _node(context, 'plant_node')
+    node = peerless_node(context, 'plant_node')
     app = PlantNode(node)
     comments = yaml_value_comments(default_plant_param_path())
     for field in dataclasses.fields(app.params):
@@ -116,7 +105,7 @@ def test_overrides_reach_the_core_and_options(context: DdsContext, tmp_path: Pat
     params = tmp_path / 'controller.yaml'
     params.write_text('controller_node:\n  ros__parameters:\n    mode: pd\n    kd_fixed: -2.5\n'
                       '    estimate_timeout_s: 0.25\n', encoding='utf-8')
-    node = _node(context, 'controller_node', '--params-file', str(params), '-p',
+    node = peerless_node(context, 'controller_node', '--params-file', str(params), '-p',
                  'kp_fixed:=-1.0')
     app: Any = ControllerNode(node)
     expected = dataclasses.replace(load_controller_params(), mode='pd', kd_fixed=-2.5,
@@ -126,36 +115,3 @@ def test_overrides_reach_the_core_and_options(context: DdsContext, tmp_path: Pat
     assert app.options == ControllerNodeOptions(estimate_timeout_s=0.25)
     assert app.core.params == expected
 
-
-def _stamped(type_name: str, t_ns: int, **fields: Any) -> Any:
-    msg = message_type(type_name)(**fields)
-    set_stamp_ns(msg.header.stamp, t_ns)
-    return msg
-
-
-def test_controller_waits_again_once_a_late_estimate_arrives(context: DdsContext) -> None:
-    """One slow estimate must not leave the controller racing ahead of the estimator."""
-    node = _node(context, 'controller_node', '-p', 'estimate_timeout_s:=0.01')
-    app: Any = ControllerNode(node)
-    estimate = 'boomstab_msgs/msg/Estimate'
-    operator = 'boomstab_msgs/msg/ValveCommand'
-    step_ns = 1_000_000
-    app._on_operator_command(_stamped(operator, 0, command=0.5))
-    app._on_estimate(_stamped(estimate, 0, x_error=1e-4))
-    app.process()
-    assert app.counters['commands'] == 1
-    app._on_operator_command(_stamped(operator, step_ns, command=0.5))
-    app.process()
-    assert app.counters['commands'] == 1  # waits for the estimate of t_1
-    time.sleep(0.02)
-    app.process()
-    assert app.counters == {**app.counters, 'commands': 2, 'estimate_timeouts': 1}
-    app._on_estimate(_stamped(estimate, step_ns, x_error=2e-4))  # late
-    assert app._input.t == step_ns / 1e9  # still the newest input
-    app._on_operator_command(_stamped(operator, 2 * step_ns, command=0.5))
-    app.process()
-    assert app.counters['commands'] == 2  # the estimator is alive again: wait for t_2
-    app._on_estimate(_stamped(estimate, 2 * step_ns, x_error=3e-4))
-    app.process()
-    assert app.counters['commands'] == 3
-    assert app.core.diagnostics().fallback_updates == 0
