@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import pytest
 from nodes_support import (  # type: ignore[import-not-found]
     BIN,
     MODULES,
@@ -19,6 +20,9 @@ from nodes_support import (  # type: ignore[import-not-found]
 
 from boomstab_controller.controller_node import ControllerNode, ControllerNodeOptions
 from boomstab_controller.core import ControllerParams, load_controller_params
+from boomstab_controller.core.params import default_params_path
+from boomstab_estimator.core import default_estimator_param_path
+from boomstab_estimator.estimator_node import EstimatorNode
 from boomstab_middleware.dds_backend import DdsContext
 from boomstab_middleware.nodekit import yaml_value_comments
 from boomstab_sim.core.params import default_plant_param_path, load_plant_params
@@ -115,3 +119,21 @@ def test_overrides_reach_the_core_and_options(context: DdsContext, tmp_path: Pat
     assert app.options == ControllerNodeOptions(estimate_timeout_s=0.25)
     assert app.core.params == expected
 
+
+
+@pytest.mark.parametrize('name', [
+    pytest.param('plant_node', marks=pytest.mark.xfail(
+        reason='the shipped plant_node.yaml writes a double as an integer (cbv_hysteresis_pa: '
+               '216811), which rclpy and our backend reject as an override; owner: plant')),
+    'estimator_node', 'controller_node'])
+def test_each_node_accepts_its_shipped_file_as_params_file(
+        context: DdsContext, name: str) -> None:
+    """What a user does first: ros2 run ... --ros-args --params-file <the shipped file>."""
+    factories: dict[str, tuple[Any, Path]] = {
+        'plant_node': (PlantNode, default_plant_param_path()),
+        'estimator_node': (EstimatorNode, default_estimator_param_path()),
+        'controller_node': (ControllerNode, default_params_path()),
+    }
+    factory, shipped = factories[name]
+    app = factory(peerless_node(context, name, '--params-file', str(shipped)))
+    assert app.params == factory(peerless_node(context, name)).params
