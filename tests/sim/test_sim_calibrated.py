@@ -17,9 +17,7 @@ from boomstab_sim.core.scenario import load_scenario, scenario_dir
 
 # Targets outside their tolerance with the shipped fit, and the values it gives (regression).
 MISSED = {
-    'extend_stop overshoot %': 28.215,
-    'retract_start overshoot %': 55.393,
-    'retract_start settling s': 0.441,
+    'retract_start settling s': 0.461,
 }
 
 

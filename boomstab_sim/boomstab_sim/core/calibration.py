@@ -57,6 +57,7 @@ SETTLING_TOLERANCE = 0.30  # relative (issue 2)
 WN_TOLERANCE = 0.10  # relative (issue 2)
 ZETA_RANGE = (0.035, 0.075)  # issue 2
 OPERATING_POINT_S = 3.5  # s, steady +100 % extension in the paper scenario (Table 5)
+COST_MARGIN = 0.05  # fraction of a band's half-width a fit should keep from its edge
 END_STOP_MARGIN_M = 0.002  # m, closer than this to a stop counts as reaching it
 
 
@@ -124,7 +125,12 @@ class CalibrationResult:
         return self.finite and not self.end_stop_reached
 
     def cost(self) -> float:
-        """Sum of squared tolerance-normalised misses (0 inside every band) plus penalties."""
+        """Tolerance-normalised misses (0 well inside every band) plus penalties.
+
+        A miss is measured against the band shrunk by ``COST_MARGIN`` of its half-width, so a
+        fit does not sit on a band edge where a step-size change would flip it; it counts
+        linearly and quadratically (the linear part keeps a pull on small misses).
+        """
         total = 0.0
         for target in self.targets():
             if not math.isfinite(target.model):
@@ -132,12 +138,13 @@ class CalibrationResult:
                 continue
             half_width = 0.5 * (target.high - target.low)
             centre = 0.5 * (target.high + target.low)
-            miss = max(abs(target.model - centre) - half_width, 0.0) / half_width
+            miss = max(abs(target.model - centre) - (1.0 - COST_MARGIN) * half_width,
+                       0.0) / half_width
             # Table 6 first (weight 1), Table 5 second (0.5); a small pull towards the
             # paper's value inside the band breaks ties.
             weight = 0.5 if target.name.startswith('Table 5') else 1.0
             inside = min(abs(target.model - centre) / half_width, 1.0)
-            total += weight * (miss * miss + 0.05 * inside * inside)
+            total += weight * (miss * miss + 0.5 * miss + 0.05 * inside * inside)
         if self.end_stop_reached:
             total += 50.0
         if self.cavitated:
