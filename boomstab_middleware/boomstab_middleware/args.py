@@ -7,6 +7,8 @@ Supported inside ``--ros-args ... [--]`` (several such sections may appear)::
     [node:]...                               a node-name prefix limits -p/-r to that node
     --params-file FILE                       ROS 2 parameter file (boomstab_middleware.paramfile)
     --log-level LEVEL | --log-level name:=LEVEL   debug, info, warn, error, fatal
+    --enable-/--disable-rosout-logs, -stdout-logs, -external-lib-logs,
+    --log-config-file F, --log-file-name N, -e/--enclave E   accepted and ignored
 
 Anything outside those sections is returned as ``non_ros_args`` for the program. Any other
 ``--ros-args`` flag is an error (rcl also rejects unknown ROS arguments).
@@ -36,6 +38,13 @@ __all__ = [
 ]
 
 LOG_LEVELS = ('debug', 'info', 'warn', 'error', 'fatal')
+# rcl options that only steer ROS's own logging or security: accepted so that a command line
+# written for rclpy also starts a DDS-backend node, and otherwise ignored.
+_IGNORED_FLAGS = frozenset({
+    '--enable-rosout-logs', '--disable-rosout-logs', '--enable-stdout-logs',
+    '--disable-stdout-logs', '--enable-external-lib-logs', '--disable-external-lib-logs',
+})
+_IGNORED_WITH_VALUE = frozenset({'--log-config-file', '--log-file-name', '-e', '--enclave'})
 
 
 class RosArgsError(ValueError):
@@ -227,10 +236,16 @@ def parse_ros_args(argv: Sequence[str], *, node_name: str | None = None) -> RosA
                 raise RosArgsError(
                     f"'--log-level {value}': level must be one of {', '.join(LOG_LEVELS)}")
             log_level = level.lower()
+        elif arg in _IGNORED_FLAGS:
+            pass
+        elif arg in _IGNORED_WITH_VALUE:
+            if take_value(arg) is None:
+                raise RosArgsError(f"'{arg}' needs a value")
         else:
             raise RosArgsError(
                 f"unknown ROS argument '{arg}' (supported: -p/--param, -r/--remap, "
-                '--params-file, --log-level)')
+                '--params-file, --log-level, and rcl\'s logging and enclave options, '
+                'which are accepted and ignored)')
         index += 1
     return RosArgs(
         node_name=new_name, namespace=namespace, remaps=tuple(remaps),

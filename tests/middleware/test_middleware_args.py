@@ -57,6 +57,14 @@ def test_parse_full_command_line(params_file: Path) -> None:
     assert args.non_ros_args == ('extra', 'tail')
 
 
+def test_rcl_logging_and_enclave_options_are_accepted() -> None:
+    args = parse_ros_args(['--ros-args', '--disable-rosout-logs', '--enable-stdout-logs',
+                           '--log-config-file', 'log.cfg', '-e', '/boom', '-p', 'a:=1'])
+    assert [(o.name, o.value) for o in args.parameter_overrides] == [('a', 1)]
+    with pytest.raises(RosArgsError, match="'--enclave' needs a value"):
+        parse_ros_args(['--ros-args', '--enclave'])
+
+
 @pytest.mark.parametrize(('text', 'value'), [
     ('1', 1), ('1.0', 1.0), ('1e-3', 1e-3), ('-2.5E+4', -2.5e4), ('true', True),
     ('False', False), ('fuzzy_pd', 'fuzzy_pd'), ('[1.0, 2.0]', [1.0, 2.0]), ("'1'", '1'),
