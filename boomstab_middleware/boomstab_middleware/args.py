@@ -194,6 +194,8 @@ def parse_ros_args(argv: Sequence[str], *, node_name: str | None = None) -> RosA
             in_ros = False
         elif arg in ('-p', '--param'):
             target, name, text = _split_assignment(arg, take_value(arg))
+            if not text:
+                raise RosArgsError(f"'{arg} {name}:=': empty value (rcl rejects it too)")
             if target is None or target == (new_name or node_name):
                 overrides.append(
                     ParameterOverride(name=name, value=parse_parameter_value(text), source='-p'))

@@ -68,7 +68,7 @@ def test_rcl_logging_and_enclave_options_are_accepted() -> None:
 @pytest.mark.parametrize(('text', 'value'), [
     ('1', 1), ('1.0', 1.0), ('1e-3', 1e-3), ('-2.5E+4', -2.5e4), ('true', True),
     ('False', False), ('fuzzy_pd', 'fuzzy_pd'), ('[1.0, 2.0]', [1.0, 2.0]), ("'1'", '1'),
-    ('a:b', 'a:b'), ('', ''),
+    ('a:b', 'a:b'), ('0x10', 16), ('.5', 0.5), ('yes', True),
 ])
 def test_parameter_values_parse_like_rcl(text: str, value: Any) -> None:
     parsed = parse_parameter_value(text)
@@ -88,6 +88,7 @@ def test_node_targeted_arguments_apply_to_that_node_only() -> None:
     (['--ros-args', '-p'], "'-p' needs an argument"),
     (['--ros-args', '-p', 'steps'], "expected 'name:=value'"),
     (['--ros-args', '-p', ':=3'], 'empty name'),
+    (['--ros-args', '-p', 'mode:='], 'empty value'),
     (['--ros-args', '-r', '__ns:=/9bad'], '__ns'),
     (['--ros-args', '-r', '__ns:=relative'], 'absolute'),
     (['--ros-args', '-r', '__node:=a/b'], '__node'),

@@ -280,3 +280,22 @@ def test_lockstep_ping_pong_with_an_rclpy_node_on_boomstab_msgs(domain_id: int) 
         echo.terminate()
         echo.wait(timeout=10)
         context.close()
+
+
+@pytest.mark.parametrize('override', [
+    'pump_flow:=1', 'pump_flow:=1e-3', 'pump_flow:=.5', 'lockstep:=yes', 'lockstep:=on',
+    "mode:='1'", 'mode:=1', 'steps:=0x10', 'steps:=-3', 'gains:=[1.0,2.0]', 'gains:=[1,2]',
+    'mode:=',
+])
+def test_parameter_override_parsing_and_typing_match_rcl(
+        peers: Any, domain_id: int, override: str) -> None:
+    """The same -p value gives the same parameter, or is refused, in both backends."""
+    argv = ['params', '--ros-args', '-p', override]
+    dds = peers(argv)
+    dds_status = dds.wait()
+    result = _ros([str(HERE / 'middleware_peer.py'), *argv], domain_id)
+    assert (result.returncode == 0) == (dds_status == 0), (result.stderr, dds.stderr())
+    if dds_status == 0:
+        assert _json_lines(result.stdout) == [dds.next()]
+    else:
+        assert dds_status == 2
