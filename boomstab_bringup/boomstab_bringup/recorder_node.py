@@ -288,17 +288,25 @@ class Recorder:
         """Record until shutdown, then drain the queues, close the bag and print the counts."""
         next_report = time.monotonic()
         try:
-            while self.node.ok():
-                self.node.spin_once(0.05)
-                self.update_progress()
-                if time.monotonic() >= next_report:
-                    next_report = time.monotonic() + self.report_period_s
-                    self.report()
+            try:
+                while self.node.ok():
+                    self.node.spin_once(0.05)
+                    self.update_progress()
+                    if time.monotonic() >= next_report:
+                        next_report = time.monotonic() + self.report_period_s
+                        self.report()
+            except KeyboardInterrupt:  # rclpy's SIGINT handler raises it out of spin_once
+                pass
             self._drain()
         finally:
             counts = self.bag.close()
-        self.update_progress()
-        self.report(force=True)
+        try:
+            self.update_progress()
+            self.report(force=True)
+        except Exception as exc:  # rclpy: the context is already shut down
+            self._log.debug(f'no final progress message: {exc}')
+            print(f'progress t={(self.progress_ns or 0) * 1e-9:.6f} '
+                  f'messages={self._received}', flush=True)
         print(f'recorded {sum(counts.values())} messages', flush=True)
         for topic in sorted(self.bag.topics):
             print(f'count {topic} {counts.get(topic, 0)}', flush=True)

@@ -1,7 +1,7 @@
 # What the bringup (boomstab_bringup/bringup.py) sets on the nodes, on top of each node's own
 # shipped parameter file; the bringup passes both with --params-file, this one last.
 # The scenario file, the controller mode and lockstep/real time come from its command line.
-plant_node:
+/boom/plant_node:   # fully qualified: rcl applies a bare "plant_node" only outside a namespace
   ros__parameters:
     recorder_window_steps: 5   # [steps] run at most 5 control steps (5 ms of sim time) ahead of
                                # what the recorder has written: fewer than the history depth of

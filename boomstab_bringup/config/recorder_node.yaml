@@ -3,7 +3,7 @@
 # against the namespace (/boom); reliability and depth are the QoS the publisher offers
 # (written to metadata.yaml as offered_qos_profiles); "step" = one stamped message per lockstep
 # step, used for the progress the plant's recorder_window_steps waits on.
-recorder_node:
+/boom/recorder_node:   # fully qualified: rcl applies a bare "recorder_node" only outside a namespace
   ros__parameters:
     bag_path: ""            # bag folder to create; the bringup passes -p bag_path:=<out>/bag
     flush_period_s: 0.5     # [s] of message time and of wall time held only in memory: the

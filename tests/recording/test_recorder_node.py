@@ -70,7 +70,7 @@ def sample_message(msgtype: str, k: int):
 
 
 @pytest.mark.parametrize('spec', parse_topic_specs(
-    yaml.safe_load(CONFIG.read_text())['recorder_node']['ros__parameters']['topics']),
+    yaml.safe_load(CONFIG.read_text())['/boom/recorder_node']['ros__parameters']['topics']),
     ids=lambda spec: spec.name)
 def test_recorded_bytes_are_what_rosbags_serialises(spec: TopicSpec) -> None:
     typestore = get_typestore()
