@@ -13,8 +13,8 @@ its publishers have matched their subscribers (samples written before a match ar
 After the last step it exits 0. With ``recorder_window_steps`` > 0 it also stays at most that
 many steps ahead of the stamp a recorder reports on ``recorder/progress``.
 
-Real time (``lockstep: false``): a wall-clock timer of one control period; each tick
-integrates the last period with the newest valve command and publishes the next step.
+Real time (``lockstep: false``): one step per control period of wall clock; each step
+integrates the last period with the newest valve command and publishes the next sample.
 
 No maths here: messages <-> core dataclasses (:mod:`boomstab_sim.conversions`), the core does
 the rest (:class:`boomstab_sim.core.plant.Plant`).
@@ -89,7 +89,7 @@ _OPTION_DESCRIPTIONS = {
                      'empty: the shipped paper.yaml (seed Figure 14)',
     'control_period_s': '[s] control period: the plant publishes a sample every period',
     'lockstep': 'true: integrate step k only after the valve command stamped t_k (or the step '
-                'timeout); false: real time on a wall-clock timer with the newest command',
+                'timeout); false: real time, one step per period of wall clock, newest command',
     'step_timeout_s': '[s] wall clock to wait for a valve command before using the operator '
                       'command (lockstep); in real time, the oldest command still used',
     'first_step_resend_s': '[s] wall clock between resends of step 0 (operator command and '
@@ -162,7 +162,6 @@ class PlantNode:
         if self._recorder_active:
             node.create_subscription(clock, 'recorder/progress', self._on_recorder_progress,
                                      DEFAULT_QOS)
-        self._k = 0
         self.log.info(
             f"scenario '{self.scenario.name}': {self.n_steps} steps of {self.dt} s, "
             f"{'lockstep' if options.lockstep else 'real time'}")
@@ -319,30 +318,32 @@ class PlantNode:
                 self._advance(u_valve)
 
     def _run_realtime(self) -> None:
-        self._k = 0
-        timer = self.node.create_timer(self.dt, self._realtime_tick)
-        while self.node.ok() and self._k <= self.n_steps:
-            self.node.spin_once(0.1)
-        timer.cancel()
+        """One step per control period of wall clock; callbacks run while it waits.
 
-    def _realtime_tick(self) -> None:
-        """Integrate the last period with the newest command, then publish the next step."""
-        k = self._k
-        if k > self.n_steps:
-            return
-        if k > 0:
-            previous_ns = (k - 1) * self.dt_ns
-            u_operator = self.scenario.operator_command(nanoseconds_to_seconds(previous_ns))
-            oldest_ns = previous_ns - round(self.options.step_timeout_s * _NS_PER_S)
-            if self._valve is not None and self._valve[0] >= oldest_ns:
-                u_valve = self._valve[1]
-            else:
-                u_valve = u_operator
-                self.counters['step_timeouts'] += 1
-            self._advance(u_valve)
-        self._await_recorder(k)
-        self._publish_step(k)
-        self._k = k + 1
+        A loop rather than a timer so that waiting for the recorder never spins the node from
+        inside a callback (rclpy does not allow that). A period that is missed is skipped (the
+        next step is due one period after it was taken), as rclpy's timers do.
+        """
+        due = time.monotonic()
+        for k in range(self.n_steps + 1):
+            while self.node.ok() and (remaining := due - time.monotonic()) > 0:
+                self.node.spin_once(remaining)
+            self._await_recorder(k)
+            if not self.node.ok():
+                return
+            if k > 0:
+                self._advance(self._newest_valve_command(k - 1))
+            self._publish_step(k)
+            due = max(due + self.dt, time.monotonic())
+
+    def _newest_valve_command(self, k: int) -> float:
+        """Real time: the newest valve command, or the operator's if it is too old (timeout)."""
+        t_ns = k * self.dt_ns
+        oldest_ns = t_ns - round(self.options.step_timeout_s * _NS_PER_S)
+        if self._valve is not None and self._valve[0] >= oldest_ns:
+            return self._valve[1]
+        self.counters['step_timeouts'] += 1
+        return self.scenario.operator_command(nanoseconds_to_seconds(t_ns))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
