@@ -1,8 +1,8 @@
 """The shipped parameters: constraints, calibrated results and step convergence.
 
-Targets the shipped fit meets are checked against the paper's tolerance bands; those it
-misses are pinned to their current values (regression) so that a change shows up.
-docs/plant.md lists both with their residuals.
+Every target the shipped fit meets is checked against the paper's tolerance band; every
+result is also pinned to the value the fit gave (regression, 1 %) so that a change to the
+model or the parameters shows up. docs/plant.md lists them with their residuals.
 """
 
 from __future__ import annotations
@@ -16,8 +16,19 @@ from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.scenario import load_scenario, scenario_dir
 
 # Targets outside their tolerance with the shipped fit, and the values it gives (regression).
-MISSED = {
-    'retract_start settling s': 0.461,
+MISSED: frozenset[str] = frozenset()  # targets outside their band with the shipped fit
+# The shipped fit's results (docs/plant.md), 10 sub-steps per ms.
+PINNED = {
+    'extend_start overshoot %': 49.38,
+    'extend_start settling s': 0.343,
+    'extend_stop overshoot %': 34.23,
+    'extend_stop settling s': 0.844,
+    'retract_start overshoot %': 59.01,
+    'retract_start settling s': 0.473,
+    'retract_stop overshoot %': 33.32,
+    'retract_stop settling s': 0.597,
+    'Table 5 wn rad/s': 100.2,
+    'Table 5 zeta': 0.06546,
 }
 
 
@@ -42,7 +53,7 @@ def test_hard_constraints_hold(shipped: PlantParams, result: CalibrationResult) 
 
 def test_targets_met_within_tolerance(result: CalibrationResult) -> None:
     targets = {t.name: t for t in result.targets()}
-    assert set(MISSED) <= set(targets)
+    assert set(targets) >= MISSED
     for name, target in targets.items():
         if name in MISSED:
             continue
@@ -50,11 +61,12 @@ def test_targets_met_within_tolerance(result: CalibrationResult) -> None:
             f'{name}: {target.model:.3f} outside [{target.low:.3f}, {target.high:.3f}]')
 
 
-def test_missed_targets_are_pinned(result: CalibrationResult) -> None:
+def test_results_are_pinned(result: CalibrationResult) -> None:
     targets = {t.name: t for t in result.targets()}
-    for name, value in MISSED.items():
-        assert not targets[name].met, f'{name} now meets its target: update MISSED and the docs'
+    assert set(targets) == set(PINNED)
+    for name, value in PINNED.items():
         assert targets[name].model == pytest.approx(value, rel=0.01), name
+        assert targets[name].met == (name not in MISSED), name
 
 
 def test_event_order_matches_table6(result: CalibrationResult) -> None:

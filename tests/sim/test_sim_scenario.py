@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+import re
+import typing
 from pathlib import Path
 
 import pytest
 
+from boomstab_bringup.commands.calibrate import write_param_file
 from boomstab_middleware.paramfile import ConfigError
 from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path, scenario_dir
@@ -88,3 +92,31 @@ def test_bad_parameter_file(tmp_path: Path) -> None:
     path.write_text('plant_node:\n  ros__parameters:\n    bulk_modulus_pa: stiff\n')
     with pytest.raises(ConfigError, match='expected a number'):
         load_plant_params(path)
+
+
+def test_shipped_doubles_are_written_as_doubles() -> None:
+    """rcl types ``216811`` as an integer and rejects it for a double parameter."""
+    text = (Path(__file__).resolve().parents[2] / 'boomstab_sim' / 'config'
+            / 'plant_node.yaml').read_text()
+    hints = typing.get_type_hints(PlantParams)
+    for line in text.splitlines():
+        match = re.match(r'^\s+(\w+):\s*([^#\s]+)', line)
+        if match is None or match.group(1) not in hints:
+            continue
+        literal = match.group(2)
+        if hints[match.group(1)] is float:
+            assert re.search(r'[.eE]', literal), f'{match.group(1)}: {literal} reads as an int'
+        else:
+            assert re.fullmatch(r'-?\d+', literal), match.group(1)
+
+
+def test_calibrator_writes_doubles(tmp_path: Path) -> None:
+    shipped = Path(__file__).resolve().parents[2] / 'boomstab_sim' / 'config' / 'plant_node.yaml'
+    target = tmp_path / 'fitted.yaml'
+    params = dataclasses.replace(load_plant_params(), cbv_hysteresis_pa=216811.0,
+                                 coulomb_friction_n=40.0)
+    write_param_file(shipped, target, params, ['cbv_hysteresis_pa', 'coulomb_friction_n'])
+    text = target.read_text()
+    assert '    cbv_hysteresis_pa: 216811.0  #' in text
+    assert '    coulomb_friction_n: 40.0  #' in text
+    assert load_plant_params(target) == params

@@ -65,6 +65,14 @@ def _parse_fit(text: str | None) -> tuple[FitParameter, ...]:
     return tuple(out)
 
 
+def format_double(value: float) -> str:
+    """A float literal that YAML and rcl read as a double (never as an integer)."""
+    text = f'{value:.6g}'
+    if not any(mark in text for mark in ('.', 'e', 'n', 'i')):
+        text += '.0'
+    return text
+
+
 def write_param_file(source: Path, target: Path, params: PlantParams,
                      names: list[str]) -> None:
     """Copy ``source`` to ``target`` with the values of ``names`` replaced (comments kept)."""
@@ -74,11 +82,11 @@ def write_param_file(source: Path, target: Path, params: PlantParams,
         pattern = re.compile(rf'^(\s+{re.escape(name)}:\s*)([^#\n]+?)(\s*#.*)?$', re.MULTILINE)
 
         def replacement(match: re.Match[str], number: float = value) -> str:
-            return f'{match.group(1)}{number:.6g}{match.group(3) or ""}'
+            return f'{match.group(1)}{format_double(number)}{match.group(3) or ""}'
 
         text, count = pattern.subn(replacement, text)
         if count == 0:
-            text = text.rstrip('\n') + f'\n    {name}: {value:.6g}  # calibration\n'
+            text = text.rstrip('\n') + f'\n    {name}: {format_double(value)}  # calibration\n'
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(text, encoding='utf-8')
 

@@ -250,6 +250,8 @@ def default_fit_parameters() -> tuple[FitParameter, ...]:
         FitParameter(name='cbv_rod_span_pa', low=5e5, high=150e5),
         FitParameter(name='valve_max_flow_m3s', low=1.5e-4, high=2.05e-4),
         FitParameter(name='meter_out_gain_ratio', low=0.2, high=2.0),
+        FitParameter(name='rod_dead_volume_m3', low=2e-5, high=5e-4),
+        FitParameter(name='piston_dead_volume_m3', low=2e-5, high=5e-4),
     )
 
 
