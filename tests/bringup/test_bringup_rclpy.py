@@ -1,0 +1,84 @@
+"""The bringup on real rclpy: the same bag, byte for byte, as on the DDS backend.
+
+Needs a Python with ROS 2 Jazzy rclpy and boomstab_msgs built by rosidl
+(``tests/middleware/make_ros_venv.sh VENV --with-msgs``, then ``pip install -c
+requirements.txt numba scipy rosbags`` into it) named by ``BOOMSTAB_ROS_PYTHON`` and
+``BOOMSTAB_ROS_MSGS_PREFIX``; skipped elsewhere.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from rosbags.rosbag2 import Reader
+
+REPO = Path(__file__).resolve().parents[2]
+PACKAGES = ('boomstab_middleware', 'boomstab_sim', 'boomstab_estimator', 'boomstab_controller',
+            'boomstab_bringup')
+ROS_PYTHON = os.environ.get('BOOMSTAB_ROS_PYTHON')
+MSGS_PREFIX = os.environ.get('BOOMSTAB_ROS_MSGS_PREFIX', '')
+STEP_TOPICS = ('/clock', '/boom/work_port/extend/pressure', '/boom/work_port/retract/pressure',
+               '/boom/operator/command', '/boom/valve/command', '/boom/estimate',
+               '/boom/controller/state', '/boom/truth/chamber/piston/pressure',
+               '/boom/truth/chamber/rod/pressure', '/boom/truth/boom_state')
+_domains = random.Random(os.getpid() ^ int.from_bytes(os.urandom(4), 'little'))
+
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(ROS_PYTHON is None or not MSGS_PREFIX, reason=(
+        'needs BOOMSTAB_ROS_PYTHON (rclpy, numba, scipy, rosbags) and BOOMSTAB_ROS_MSGS_PREFIX '
+        '(boomstab_msgs built by rosidl), see tests/middleware/make_ros_venv.sh')),
+]
+
+
+def ros_env() -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != 'BOOMSTAB_MIDDLEWARE'}
+    site = [str(p) for p in Path(MSGS_PREFIX).glob('lib/python3*/site-packages')]
+    env['PYTHONPATH'] = os.pathsep.join([*site, *(str(REPO / p) for p in PACKAGES)])
+    env['LD_LIBRARY_PATH'] = os.pathsep.join(
+        filter(None, [f'{MSGS_PREFIX}/lib', env.get('LD_LIBRARY_PATH', '')]))
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join(
+        filter(None, [MSGS_PREFIX, env.get('AMENT_PREFIX_PATH', '')]))
+    return env
+
+
+def bringup(python: str, backend: str, out: Path, scenario: Path,
+            env: dict[str, str] | None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [python, '-m', 'boomstab_bringup.bringup', '--backend', backend, '--scenario',
+         str(scenario), '--out', str(out), '--domain-id', str(_domains.randint(1, 230)),
+         '--quiet'], env=env, capture_output=True, text=True, timeout=240, check=False,
+        cwd=out.parent)
+
+
+def messages(bag: Path) -> dict[str, list[bytes]]:
+    with Reader(bag) as reader:
+        return {c.topic: [bytes(raw) for _, _, raw in reader.messages([c])]
+                for c in reader.connections}
+
+
+def test_rclpy_bringup_records_the_same_bytes_as_the_dds_backend(tmp_path: Path) -> None:
+    assert ROS_PYTHON is not None
+    probe = subprocess.run([ROS_PYTHON, '-c', 'import rclpy, numba, rosbags, boomstab_msgs.msg'],
+                           env=ros_env(), capture_output=True, text=True, check=False)
+    if probe.returncode != 0:
+        pytest.skip(f'ROS Python lacks a package: {probe.stderr.strip().splitlines()[-1]}')
+    scenario = tmp_path / 'short.yaml'
+    scenario.write_text('name: short\nduration_s: 0.3\ncommand:\n  - {t: 0.0, u: 0.0}\n'
+                        '  - {t: 0.05, u: 1.0}\n  - {t: 0.15, u: 0.0}\n  - {t: 0.2, u: -1.0}\n'
+                        '  - {t: 0.25, u: 0.0}\n')
+    ros = bringup(ROS_PYTHON, 'rclpy', tmp_path / 'rclpy', scenario, ros_env())
+    assert ros.returncode == 0, ros.stderr
+    dds = bringup(sys.executable, 'dds', tmp_path / 'dds', scenario, None)
+    assert dds.returncode == 0, dds.stderr
+    on_rclpy = messages(tmp_path / 'rclpy' / 'bag')
+    on_dds = messages(tmp_path / 'dds' / 'bag')
+    for topic in STEP_TOPICS:
+        assert len(on_rclpy[topic]) == 301, topic
+        assert on_rclpy[topic] == on_dds[topic], topic
+    assert len(on_rclpy['/diagnostics']) == len(on_dds['/diagnostics'])
