@@ -168,8 +168,8 @@ def parse_ros_args(argv: Sequence[str], *, node_name: str | None = None) -> RosA
     """
     new_name: str | None = None
     namespace: str | None = None
-    remaps: list[tuple[str, str]] = []
-    overrides: list[ParameterOverride] = []
+    remaps: list[tuple[str | None, tuple[str, str]]] = []
+    overrides: list[tuple[str | None, ParameterOverride]] = []
     files: list[Path] = []
     log_level: str | None = None
     others: list[str] = []
@@ -196,13 +196,12 @@ def parse_ros_args(argv: Sequence[str], *, node_name: str | None = None) -> RosA
             target, name, text = _split_assignment(arg, take_value(arg))
             if not text:
                 raise RosArgsError(f"'{arg} {name}:=': empty value (rcl rejects it too)")
-            if target is None or target == (new_name or node_name):
-                overrides.append(
-                    ParameterOverride(name=name, value=parse_parameter_value(text), source='-p'))
+            overrides.append((target, ParameterOverride(
+                name=name, value=parse_parameter_value(text), source='-p')))
         elif arg in ('-r', '--remap'):
             target, lhs, rhs = _split_assignment(arg, take_value(arg))
-            if target is not None and target != (new_name or node_name):
-                pass
+            if lhs.startswith('__') and target is not None and target != node_name:
+                pass  # a name or namespace remap for another node (by its original name)
             elif lhs == '__ns':
                 try:
                     namespace = validate_namespace(rhs)
@@ -220,7 +219,7 @@ def parse_ros_args(argv: Sequence[str], *, node_name: str | None = None) -> RosA
             else:
                 if not rhs:
                     raise RosArgsError(f"'-r {lhs}:=': empty replacement name")
-                remaps.append((lhs, rhs))
+                remaps.append((target, (lhs, rhs)))
         elif arg == '--params-file':
             value = take_value(arg)
             if value is None:
@@ -249,10 +248,18 @@ def parse_ros_args(argv: Sequence[str], *, node_name: str | None = None) -> RosA
                 '--params-file, --log-level, and rcl\'s logging and enclave options, '
                 'which are accepted and ignored)')
         index += 1
+    # Node-targeted topic remaps and parameters match the node's final name, wherever the
+    # __node remap stands on the command line (as rcl does).
+    final_name = new_name or node_name
+
+    def mine(target: str | None) -> bool:
+        return target is None or target == final_name
+
     return RosArgs(
-        node_name=new_name, namespace=namespace, remaps=tuple(remaps),
-        parameter_overrides=tuple(overrides), params_files=tuple(files), log_level=log_level,
-        non_ros_args=tuple(others))
+        node_name=new_name, namespace=namespace,
+        remaps=tuple(rule for target, rule in remaps if mine(target)),
+        parameter_overrides=tuple(o for target, o in overrides if mine(target)),
+        params_files=tuple(files), log_level=log_level, non_ros_args=tuple(others))
 
 
 def remove_ros_args(argv: Sequence[str]) -> list[str]:

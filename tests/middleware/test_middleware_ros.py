@@ -299,3 +299,26 @@ def test_parameter_override_parsing_and_typing_match_rcl(
         assert _json_lines(result.stdout) == [dds.next()]
     else:
         assert dds_status == 2
+
+
+@pytest.mark.parametrize('remaps', [
+    ['-r', '__ns:=/boom'],
+    ['-r', 'pressure:=/abs/p'],
+    ['-r', '__ns:=/boom', '-r', 'pressure:=rel/p'],
+    ['-r', '__ns:=/boom', '-r', '/boom/pressure:=/x'],
+    ['-r', 'talker:pressure:=/only_me'],
+    ['-r', 'other:pressure:=/not_me'],
+    ['-r', 'plant:pressure:=/renamed', '-r', '__node:=plant'],
+    ['-r', '__ns:=/boom', '-r', 'pressure:=~/p'],
+    ['-p', 'talker:steps:=3', '-p', 'other:steps:=4'],
+])
+def test_topic_remapping_matches_rcl(peers: Any, domain_id: int, remaps: list[str]) -> None:
+    """The same -r rules resolve the publisher's topic to the same name in both backends."""
+    argv = ['talker', '--count', '1', '--period', '0.01', '--linger', '0', '--ros-args',
+            *remaps]
+    dds = peers(argv).next()
+    result = _ros([str(HERE / 'middleware_peer.py'), *argv], domain_id)
+    assert result.returncode == 0, result.stderr
+    (ros,) = _json_lines(result.stdout)
+    assert ros['ready'] == dds['ready']
+    assert (ros['backend'], dds['backend']) == ('rclpy', 'dds')
