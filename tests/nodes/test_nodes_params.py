@@ -121,14 +121,14 @@ def test_overrides_reach_the_core_and_options(context: DdsContext, tmp_path: Pat
 
 
 
-@pytest.mark.parametrize('name', [
-    pytest.param('plant_node', marks=pytest.mark.xfail(
-        reason='the shipped plant_node.yaml writes a double as an integer (cbv_hysteresis_pa: '
-               '216811), which rclpy and our backend reject as an override; owner: plant')),
-    'estimator_node', 'controller_node'])
+@pytest.mark.parametrize('name', ['plant_node', 'estimator_node', 'controller_node'])
 def test_each_node_accepts_its_shipped_file_as_params_file(
         context: DdsContext, name: str) -> None:
-    """What a user does first: ros2 run ... --ros-args --params-file <the shipped file>."""
+    """What a user does first: ros2 run ... --ros-args --params-file <the shipped file>.
+
+    A double written without a decimal point (``216811``) is an integer to rcl and to us, and
+    an integer override of a double parameter is an error in both backends.
+    """
     factories: dict[str, tuple[Any, Path]] = {
         'plant_node': (PlantNode, default_plant_param_path()),
         'estimator_node': (EstimatorNode, default_estimator_param_path()),
