@@ -85,7 +85,7 @@ def test_halving_the_substep_changes_every_metric_by_less_than_one_percent(
             coarse_target.name)
 
 
-@pytest.mark.parametrize('name', ['mass_0p5', 'mass_1p5', 'half_speed'])
+@pytest.mark.parametrize('name', ['mass_0p5', 'mass_1p5', 'half_speed', 'ramp', 'start_stop'])
 def test_other_scenarios_stay_physical(shipped: PlantParams, name: str) -> None:
     scenario = load_scenario(scenario_dir() / f'{name}.yaml')
     outcome = evaluate(scenario.plant_params(shipped), scenario=scenario)

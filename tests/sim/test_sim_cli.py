@@ -37,8 +37,17 @@ def test_sim_writes_metrics_and_plots(tmp_path: Path, capsys: pytest.CaptureFixt
                 'velocity.png'):
         assert (out / png).read_bytes()[:4] == b'\x89PNG'
     printed = capsys.readouterr().out
-    assert 'Beginning of extension (2 s)' in printed
-    assert '54.5' in printed  # the paper's number beside the model's
+    assert 'Beginning of extension (0.5 s)' in printed
+    assert '54.5' not in printed  # not the paper's event: no paper number beside it
+
+
+def test_sim_paper_prints_table6_beside_the_paper(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(['sim', '--out', str(tmp_path), '--no-plots']) == 0
+    lines = capsys.readouterr().out.splitlines()
+    row = next(line for line in lines if line.startswith('Beginning of extension (2 s)'))
+    assert row.split()[-3:-2] == ['54.5']  # the paper's number beside the model's
+    assert any(line.startswith('Stopping after retraction (12 s)') for line in lines)
 
 
 @pytest.mark.parametrize(('text', 'fragment'), [

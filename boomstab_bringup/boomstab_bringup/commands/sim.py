@@ -59,33 +59,32 @@ def build_controller(mode: str) -> tuple[Any, Any]:
 
 
 def table6_text(metrics: dict[str, Any]) -> str:
-    """Table 6's no-control layout with the paper's numbers beside the model's."""
-    by_name = {event['name']: event for event in metrics['events']}
-    labels = {'extend_start': 'Beginning of extension (2 s)',
-              'extend_stop': 'Stopping after extension (5 s)',
-              'retract_start': 'Beginning of retraction (10 s)',
-              'retract_stop': 'Stopping after retraction (12 s)'}
-    controlled = metrics['controller'] != 'off'
+    """Table 6's layout: one row per command event, the paper's numbers beside the model's.
+
+    The paper's numbers appear on the rows that are the paper's own events (same name at the
+    same time as in Figure 14); other scenarios get the model's numbers only.
+    """
+    labels = {'extend_start': ('Beginning of extension', 2.0),
+              'extend_stop': ('Stopping after extension', 5.0),
+              'retract_start': ('Beginning of retraction', 10.0),
+              'retract_stop': ('Stopping after retraction', 12.0)}
+    paper = PAPER_PROPOSED if metrics['controller'] != 'off' else {
+        name: (overshoot, settling) for name, overshoot, settling in PAPER_NO_CONTROL}
+    rows = '"Proposed Control"' if metrics['controller'] != 'off' else '"No Control"'
     lines = [f'Table 6 ({metrics["scenario"]}, controller {metrics["controller"]}): '
-             'pressure P1 overshoot and 5 % settling time; paper = '
-             + ('"Proposed Control" rows' if controlled else '"No Control" rows'),
+             f'P1 overshoot and 5 % settling time; paper = its {rows} rows',
              f'{"condition":34s} {"overshoot %":>12s} {"paper":>7s} {"settling s":>11s} '
              f'{"paper":>7s}']
-    for name, overshoot_off, settling_off in PAPER_NO_CONTROL:
-        overshoot, settling = (PAPER_PROPOSED[name] if controlled
-                               else (overshoot_off, settling_off))
-        event = by_name.get(name)
-        if event is None:
-            lines.append(f'{labels[name]:34s} {"-":>12s} {overshoot:7.1f} {"-":>11s} '
-                         f'{settling:7.2f}')
-            continue
-        lines.append(f'{labels[name]:34s} {event["overshoot_pct"]:12.1f} {overshoot:7.1f} '
-                     f'{event["settling_time_s"]:11.2f} {settling:7.2f}')
-    others = [e for e in metrics['events'] if e['name'] not in labels or
-              list(by_name).count(e['name']) > 1]
-    for event in others:
-        lines.append(f'{event["name"] + " at " + format(event["t_s"], ".2f") + " s":34s} '
-                     f'{event["overshoot_pct"]:12.1f} {"":7s} {event["settling_time_s"]:11.2f}')
+    for event in metrics['events']:
+        name, t_s = event['name'], event['t_s']
+        label, paper_time = labels.get(name, (name, None))
+        paper_os = paper_st = ''
+        if paper_time is not None and abs(t_s - paper_time) < 1e-9 and name in paper:
+            paper_os, paper_st = (f'{value:.2f}' if index else f'{value:.1f}'
+                                  for index, value in enumerate(paper[name]))
+        lines.append(f'{label + " (" + format(t_s, "g") + " s)":34s} '
+                     f'{event["overshoot_pct"]:12.1f} {paper_os:>7s} '
+                     f'{event["settling_time_s"]:11.2f} {paper_st:>7s}')
     lines.append(f'final position {1e3 * metrics["final_position_m"]:.1f} mm, '
                  f'max |valve command| {metrics["max_abs_valve_command"]:.2f}')
     return '\n'.join(lines)

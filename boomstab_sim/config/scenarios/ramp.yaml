@@ -1,5 +1,6 @@
 # Operator ramps the joystick in 10 % steps every 0.1 s (a staircase ramp, 1 s to full
-# command), holds, and ramps back; same for retraction. Tests a smooth operator.
+# command), holds, eases off and stops; the same for retraction, shorter so the boom stays
+# off its end stops (retraction is faster: the annulus is smaller than the piston).
 name: ramp
 duration_s: 15.0  # s
 command:
@@ -21,5 +22,5 @@ command:
   - {t: 9.4, u: -0.6}
   - {t: 9.6, u: -0.8}
   - {t: 9.8, u: -1.0}
-  - {t: 10.8, u: -0.5}
-  - {t: 11.3, u: 0.0}
+  - {t: 10.3, u: -0.5}
+  - {t: 10.6, u: 0.0}

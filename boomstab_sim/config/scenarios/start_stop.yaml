@@ -1,5 +1,5 @@
-# Repeated start-stop: three short full-speed extensions, then three short retractions,
-# 1 s apart (an operator inching the boom).
+# Repeated start-stop: three short full-speed extensions, then three shorter retractions
+# (retraction is faster), an operator inching the boom; it stays off its end stops.
 name: start_stop
 duration_s: 14.0  # s
 command:
@@ -11,8 +11,8 @@ command:
   - {t: 4.0, u: 1.0}
   - {t: 4.5, u: 0.0}
   - {t: 6.5, u: -1.0}
-  - {t: 7.0, u: 0.0}
+  - {t: 6.85, u: 0.0}
   - {t: 8.5, u: -1.0}
-  - {t: 9.0, u: 0.0}
+  - {t: 8.85, u: 0.0}
   - {t: 10.5, u: -1.0}
-  - {t: 11.0, u: 0.0}
+  - {t: 10.85, u: 0.0}
