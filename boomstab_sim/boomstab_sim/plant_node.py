@@ -296,7 +296,7 @@ class PlantNode:
             print(f'{self.node.get_name()}: error: {exc}', file=sys.stderr)
             return 1
         elapsed = time.monotonic() - started
-        last_ns = (self.counters['steps'] - 1) * self.dt_ns
+        last_ns = max(0, self.counters["steps"] - 1) * self.dt_ns
         self._publish_diagnostics(last_ns)
         if self.counters['steps'] < self.n_steps + 1:
             self.log.info(f'interrupted after {self.counters["steps"]} steps')
