@@ -293,6 +293,14 @@ class DdsContext:
         self._discovery_writer = DataWriter(
             self.publisher, self.topic(DISCOVERY_TOPIC, self._discovery_type),
             qos=dds_qos(discovery_profile, user_data=_typehash_user_data(DISCOVERY_TYPE)))
+        # rmw's graph reader: reliable, transient-local, keep all (rmw_cyclonedds_cpp)
+        self._discovery_reader = DataReader(
+            self.subscriber, self.topic(DISCOVERY_TOPIC, self._discovery_type),
+            qos=dds_qos(QosProfile(reliability=Reliability.RELIABLE,
+                                   durability=Durability.TRANSIENT_LOCAL,
+                                   history=History.KEEP_ALL),
+                        user_data=_typehash_user_data(DISCOVERY_TYPE)))
+        self._graph: dict[bytes, list[tuple[str, str]]] = {}
         self.publish_discovery_info()
 
     def topic(self, dds_name: str, msg_type: type[Any]) -> Topic[Any]:
@@ -340,6 +348,30 @@ class DdsContext:
                     writer_gid_seq=[gid_type(data=gid) for gid in node.writer_gids()])
                 for node in self._nodes]
         return self._discovery_type(gid=gid_type(data=self.gid), node_entities_info_seq=infos)
+
+    def graph_node_names_and_namespaces(self) -> list[tuple[str, str]]:
+        """(name, namespace) of every node in the domain, sorted by namespace and name.
+
+        Ours, and those other participants (any rmw) announce on ros_discovery_info, for the
+        participants still present (their discovery writer still matched).
+        """
+        with self._lock:
+            for sample in self._discovery_reader.take(N=1024):
+                if isinstance(sample, self._discovery_type):
+                    self._graph[bytes(sample.gid.data)] = [
+                        (info.node_name, info.node_namespace)
+                        for info in sample.node_entities_info_seq]
+            alive = set()
+            for handle in self._discovery_reader.get_matched_publications():
+                endpoint = self._discovery_reader.get_matched_publication_data(handle)
+                if endpoint is not None:
+                    alive.add(endpoint.participant_key.bytes)
+            own = bytes(self.gid)
+            names = [(node.get_name(), node.get_namespace()) for node in self._nodes]
+            for gid, nodes in self._graph.items():
+                if gid != own and gid in alive:
+                    names.extend(nodes)
+        return sorted(names, key=lambda item: (item[1], item[0]))
 
     def publish_discovery_info(self) -> None:
         """Publish :meth:`discovery_info` (rmw republishes on every graph change too)."""
@@ -752,6 +784,14 @@ class DdsNode:
     def writer_gids(self) -> list[list[int]]:
         """GUIDs of this node's writers (for ros_discovery_info)."""
         return [pub.gid for pub in self._publishers]
+
+    def get_node_names_and_namespaces(self) -> list[tuple[str, str]]:
+        """(name, namespace) of the nodes in the ROS graph, as rclpy's call of that name."""
+        return self.context.graph_node_names_and_namespaces()
+
+    def get_node_names(self) -> list[str]:
+        """Names of the nodes in the ROS graph."""
+        return [name for name, _ in self.get_node_names_and_namespaces()]
 
     def count_publishers(self, topic: str) -> int:
         """Writers matched to this node's subscriptions on ``topic`` (0 if it has none)."""

@@ -115,3 +115,21 @@ def test_publish_until_resends_until_answered(peers: Any, domain_id: int) -> Non
                                  timeout_sec=0.2)
     finally:
         context.close()
+
+
+def test_graph_lists_nodes_of_other_processes_while_they_run(peers: Any, domain_id: int) -> None:
+    context = DdsContext(domain_id=domain_id)
+    try:
+        node = DdsNode('observer', ['--ros-args', '-r', '__ns:=/tools'], context=context)
+        relay = peers(['relay', '--ros-args', '-r', '__ns:=/boom', '-r', '__node:=estimator'])
+        listener = peers(['listener', '--count', '1000', '--ros-args', '-r', '__ns:=/boom'])
+        relay.next()
+        listener.next()
+        expected = [('estimator', '/boom'), ('listener', '/boom'), ('observer', '/tools')]
+        assert node.spin_until(lambda: node.get_node_names_and_namespaces() == expected,
+                               timeout_sec=20.0), node.get_node_names_and_namespaces()
+        assert listener.stop() == 0  # its participant leaves: its nodes leave the graph
+        assert node.spin_until(
+            lambda: node.get_node_names() == ['estimator', 'observer'], timeout_sec=20.0)
+    finally:
+        context.close()

@@ -21,9 +21,12 @@ from typing import Any
 
 import pytest
 
+from boomstab_middleware.dds_backend import DdsContext, DdsNode
 from boomstab_middleware.dds_types import message_class as message_type
+from boomstab_middleware.qos import DEFAULT_QOS
 from boomstab_middleware.timeutil import set_stamp
 from boomstab_middleware.typestore import find_msg_dir, type_hash
+from boomstab_middleware.waiting import publish_until, spin_until
 
 HERE = Path(__file__).parent
 MIDDLEWARE_SRC = HERE.parent.parent / 'boomstab_middleware'
@@ -98,6 +101,15 @@ def test_our_talker_reaches_an_rclpy_listener(peers: Any, domain_id: int) -> Non
     try:
         assert listener.stdout is not None
         assert json.loads(listener.stdout.readline()) == {'ready': '/boom/listener'}
+        # our graph view reads the rclpy node from rmw_fastrtps_cpp's ros_discovery_info
+        context = DdsContext(domain_id=domain_id)
+        try:
+            observer = DdsNode('observer', context=context)
+            assert observer.spin_until(
+                lambda: ('listener', '/boom') in observer.get_node_names_and_namespaces(),
+                timeout_sec=20.0), observer.get_node_names_and_namespaces()
+        finally:
+            context.close()
         talker = peers(['talker', '--count', '5', '--settle', '1.0', '--ros-args',
                         '-r', '__ns:=/boom'])
         out, err = listener.communicate(timeout=40)
@@ -250,9 +262,6 @@ def test_lockstep_ping_pong_with_an_rclpy_node_on_boomstab_msgs(domain_id: int) 
     if subprocess.run([ROS_PYTHON, '-c', 'import boomstab_msgs.msg'], env=env, check=False,
                       capture_output=True).returncode != 0:
         pytest.skip('boomstab_msgs not built for the ROS Python (BOOMSTAB_ROS_MSGS_PREFIX)')
-    from boomstab_middleware import DEFAULT_QOS  # noqa: PLC0415
-    from boomstab_middleware.dds_backend import DdsContext, DdsNode  # noqa: PLC0415
-    from boomstab_middleware.waiting import publish_until, spin_until  # noqa: PLC0415
 
     ValveCommand = message_type('boomstab_msgs/msg/ValveCommand')
     echo = subprocess.Popen([ROS_PYTHON, str(HERE / 'middleware_peer.py'), 'echo'], env=env,
