@@ -26,8 +26,10 @@ HELP = 'refit the plant parameters to Tables 5-6 from a starting point, print re
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab calibrate``."""
-    parser.add_argument('--start', type=Path, default=None,
-                        help='starting parameter file (default: the shipped plant_node.yaml)')
+    parser.add_argument('--start', default=None,
+                        help="starting parameter file, or 'defaults' for the reasoned "
+                             'starting point in PlantParams (default: the shipped '
+                             'plant_node.yaml)')
     parser.add_argument('--method', choices=('nelder-mead', 'differential-evolution'),
                         default='nelder-mead', help='optimiser (bounded, log-scaled)')
     parser.add_argument('--time-limit', type=float, default=600.0,
@@ -93,11 +95,16 @@ def write_param_file(source: Path, target: Path, params: PlantParams,
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate the start, refit within the time box, print residuals, optionally save."""
-    start_path = args.start if args.start is not None else default_plant_param_path()
-    start = load_plant_params(start_path)
+    if args.start == 'defaults':
+        start_path = default_plant_param_path()  # its comments are kept in --out
+        start = PlantParams()
+        print('starting point: the PlantParams defaults (reasoned values)')
+    else:
+        start_path = Path(args.start) if args.start is not None else default_plant_param_path()
+        start = load_plant_params(start_path)
+        print(f'starting point: {start_path}')
     fit = _parse_fit(args.fit)
     names = [p.name for p in fit] + ['static_friction_n']
-    print(f'starting point: {start_path}')
     result = evaluate(start)
     print(residual_table(result))
     print(f'cost {result.cost():.4f}')

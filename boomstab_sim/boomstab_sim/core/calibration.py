@@ -295,7 +295,11 @@ def calibrate(
         if not math.log(p.low) - 1e-12 <= value <= math.log(p.high) + 1e-12:
             raise ValueError(f'{p.name}: start value {math.exp(value):g} outside its bounds')
     deadline = time.monotonic() + time_limit_s
-    best: dict[str, object] = {'cost': math.inf, 'z': z0}
+    start_result = evaluate(start)
+    best: dict[str, Any] = {'cost': start_result.cost(), 'params': start,
+                            'result': start_result}
+    if progress is not None:
+        progress(best['cost'], start, start_result)
 
     class _TimeUpError(Exception):
         pass
@@ -308,9 +312,8 @@ def calibrate(
             return 1e6
         result = evaluate(params)
         cost = result.cost()
-        if cost < float(best['cost']):  # type: ignore[arg-type]
-            best['cost'] = cost
-            best['z'] = z.copy()
+        if cost < best['cost']:
+            best.update(cost=cost, params=params, result=result)
             if progress is not None:
                 progress(cost, params, result)
         if time.monotonic() > deadline:
@@ -331,8 +334,7 @@ def calibrate(
             raise ValueError(f'method: unknown {method!r}')
     except _TimeUpError:
         _LOG.info('calibration time box of %.0f s reached', time_limit_s)
-    params = _with_vector(start, fit, np.asarray(best['z']))
-    return params, evaluate(params)
+    return best['params'], best['result']
 
 
 def _initial_simplex(z0: Array, lower: Array, upper: Array) -> Array:

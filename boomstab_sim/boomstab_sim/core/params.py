@@ -1,9 +1,13 @@
 """Plant parameters: the frozen dataclass, its loader, and its packing into the numeric array.
 
 Every field is SI. Pressures whose name ends in ``_abs_pa`` are absolute; settings (cracking,
-compensator, relief, hysteresis) are pressure *differences* (gauge) and end in ``_pa``. The
-shipped values, each with its unit and source, are in ``boomstab_sim/config/plant_node.yaml``;
-the defaults below are the same values so that a parameter file may override only a few.
+compensator, relief, hysteresis) are pressure *differences* (gauge) and end in ``_pa``.
+
+The defaults below are the physically reasoned *starting point* of the calibration (values
+from the seed's Table 2, the feasibility notes' prototypes and engineering judgement, each
+with its source); the calibrated values the plant runs with, each with its unit, source and
+fitting bounds, are in ``boomstab_sim/config/plant_node.yaml``
+(``boomstab calibrate --start defaults`` refits from here).
 """
 
 from __future__ import annotations
