@@ -26,6 +26,7 @@ setup(
             'boomstab = boomstab_bringup.cli:main',
             'bringup = boomstab_bringup.bringup:main',
             'replay = boomstab_bringup.replay:main',
+            'recorder_node = boomstab_bringup.recorder_node:main',
         ],
     },
 )
