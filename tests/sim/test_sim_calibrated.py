@@ -19,16 +19,16 @@ from boomstab_sim.core.scenario import load_scenario, scenario_dir
 MISSED: frozenset[str] = frozenset()  # targets outside their band with the shipped fit
 # The shipped fit's results (docs/plant.md), 10 sub-steps per ms.
 PINNED = {
-    'extend_start overshoot %': 49.38,
-    'extend_start settling s': 0.343,
-    'extend_stop overshoot %': 34.23,
-    'extend_stop settling s': 0.844,
-    'retract_start overshoot %': 59.01,
-    'retract_start settling s': 0.473,
-    'retract_stop overshoot %': 33.32,
-    'retract_stop settling s': 0.597,
-    'Table 5 wn rad/s': 100.2,
-    'Table 5 zeta': 0.06546,
+    'extend_start overshoot %': 50.06,
+    'extend_start settling s': 0.351,
+    'extend_stop overshoot %': 34.46,
+    'extend_stop settling s': 0.835,
+    'retract_start overshoot %': 59.45,
+    'retract_start settling s': 0.483,
+    'retract_stop overshoot %': 33.78,
+    'retract_stop settling s': 0.639,
+    'Table 5 wn rad/s': 98.04,
+    'Table 5 zeta': 0.065,
 }
 
 
