@@ -6,8 +6,9 @@ A parameter file looks like the ones ``ros2 run ... --ros-args --params-file F``
       ros__parameters:
         pump_flow: 4.5e-4   # m^3/s (27 l/min, seed Table 2)
 
-The node key may also be ``/**`` (every node), a fully qualified name (``/boom/plant_node``)
-or a namespace nesting (``boom: plant_node: ros__parameters: ...``), as rcl accepts.
+Node keys follow rcl: ``plant_node:`` is the node ``/plant_node`` in the root namespace only;
+under a namespace write the fully qualified name (``/boom/plant_node:``), a namespace nesting
+(``boom: plant_node: ros__parameters: ...``) or a wildcard (``/**/plant_node:``, ``/**:``).
 
 This module is pure Python (PyYAML only) so that every package's ``core/`` can load its
 frozen parameter dataclass from the file the node uses.
@@ -16,6 +17,7 @@ frozen parameter dataclass from the file the node uses.
 from __future__ import annotations
 
 import dataclasses
+import fnmatch
 import math
 import re
 import types
@@ -87,16 +89,40 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(path, None, f'malformed YAML{where}: {problem}') from exc
 
 
-def _node_candidates(node_name: str, namespace: str) -> list[list[str]]:
-    """Key paths under which rcl would find this node's parameters, most generic first."""
-    namespace = namespace.strip('/')
-    ns_parts = [part for part in namespace.split('/') if part]
-    fq = '/' + '/'.join([*ns_parts, node_name])
-    candidates: list[list[str]] = [['/**'], [node_name], [fq], [fq.lstrip('/')]]
-    if ns_parts:
-        candidates.append([*ns_parts, node_name])
-        candidates.append(['/' + ns_parts[0], *ns_parts[1:], node_name])
-    return candidates
+def _sections(
+    document: dict[Any, Any], path: str | Path, prefix: tuple[str, ...] = (),
+) -> list[tuple[tuple[str, ...], dict[str, Any]]]:
+    """Every ``ros__parameters`` mapping with the node-name tokens leading to it, in file order.
+
+    ``/boom/plant_node:``, ``boom/plant_node:`` and ``boom: {plant_node: ...}`` all give the
+    tokens ``('boom', 'plant_node')``; ``/**:`` gives ``('**',)``.
+    """
+    found: list[tuple[tuple[str, ...], dict[str, Any]]] = []
+    for key, value in document.items():
+        if key == 'ros__parameters':
+            if not prefix:
+                raise ConfigError(path, key, 'must sit below a node name')
+            params = {} if value is None else value
+            if not isinstance(params, dict):
+                raise ConfigError(path, '/'.join(prefix), "'ros__parameters' must be a mapping")
+            found.append((prefix, params))
+            continue
+        tokens = tuple(token for token in str(key).split('/') if token)
+        if not isinstance(value, dict) or not tokens:
+            name = '/'.join((*prefix, str(key)))
+            raise ConfigError(path, name, "expected a node name with a 'ros__parameters' mapping")
+        found.extend(_sections(value, path, (*prefix, *tokens)))
+    return found
+
+
+def _matches(pattern: tuple[str, ...], name: tuple[str, ...]) -> bool:
+    """Match a node name as rcl does: ``**`` spans any number of tokens, ``*`` one token's text."""
+    if not pattern:
+        return not name
+    head, rest = pattern[0], pattern[1:]
+    if head == '**':
+        return any(_matches(rest, name[skip:]) for skip in range(len(name) + 1))
+    return bool(name) and fnmatch.fnmatchcase(name[0], head) and _matches(rest, name[1:])
 
 
 def load_ros_parameters(
@@ -107,7 +133,9 @@ def load_ros_parameters(
 ) -> dict[str, Any]:
     """Return the ``ros__parameters`` mapping for one node from a ROS 2 parameter file.
 
-    Entries for ``/**`` are applied first, then the node's own, so node entries win.
+    Node keys match as in rcl: a key names a fully qualified node (a bare ``plant_node:``
+    is ``/plant_node``, the root namespace only), ``/**`` spans any namespace and ``*``
+    any one name; every matching section applies, in file order, later entries winning.
     Nested mappings below ``ros__parameters`` are flattened to dotted names as rcl does.
 
     Args:
@@ -121,25 +149,16 @@ def load_ros_parameters(
     document = read_yaml(path)
     if not isinstance(document, dict):
         raise ConfigError(path, None, 'top level must be a mapping of node names')
+    fq_tokens = (*(token for token in namespace.split('/') if token), node_name)
     merged: dict[str, Any] = {}
     found = False
-    for key_path in _node_candidates(node_name, namespace):
-        section: Any = document
-        for key in key_path:
-            section = section.get(key) if isinstance(section, dict) else None
-        if section is None:
-            continue
-        if not isinstance(section, dict) or 'ros__parameters' not in section:
-            raise ConfigError(path, '/'.join(key_path), "expected a 'ros__parameters' mapping")
-        params = section['ros__parameters']
-        if params is None:
-            params = {}
-        if not isinstance(params, dict):
-            raise ConfigError(path, '/'.join(key_path), "'ros__parameters' must be a mapping")
-        merged.update(_flatten(params))
-        found = True
+    for pattern, params in _sections(document, path):
+        if _matches(pattern, fq_tokens):
+            merged.update(_flatten(params))
+            found = True
     if not found:
-        raise ConfigError(path, None, f"no 'ros__parameters' section for node '{node_name}'")
+        fq_name = '/' + '/'.join(fq_tokens)
+        raise ConfigError(path, None, f"no 'ros__parameters' section for node '{fq_name}'")
     return merged
 
 

@@ -18,7 +18,7 @@ PARAMS_YAML = """\
 /**:
   ros__parameters:
     steps: 7            # [-] applies to every node
-params:
+/**/params:
   ros__parameters:
     pump_flow: 3.0e-4   # [m^3/s]
     mode: fuzzy_pd
@@ -213,10 +213,6 @@ def test_publish_wrong_type_is_rejected(context: DdsContext) -> None:
         pub.publish(ValveCommand(command='full'))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'boomstab_middleware.paramfile.load_ros_parameters applies a bare node-name key in any '
-    'namespace; rcl 9.2.8 (Jazzy, run here from PyPI wheels) applies it only to a node in the '
-    "root namespace. Remove this marker when paramfile follows rcl."))
 def test_bare_node_key_applies_only_in_the_root_namespace_as_in_rcl(
         context: DdsContext, tmp_path: Path) -> None:
     path = tmp_path / 'bare.yaml'

@@ -107,8 +107,8 @@ def test_core_parameters_are_declared_with_shipped_values_and_descriptions(
 
 def test_overrides_reach_the_core_and_options(context: DdsContext, tmp_path: Path) -> None:
     params = tmp_path / 'controller.yaml'
-    params.write_text('controller_node:\n  ros__parameters:\n    mode: pd\n    kd_fixed: -2.5\n'
-                      '    estimate_timeout_s: 0.25\n', encoding='utf-8')
+    params.write_text('/boom/controller_node:\n  ros__parameters:\n    mode: pd\n'
+                      '    kd_fixed: -2.5\n    estimate_timeout_s: 0.25\n', encoding='utf-8')
     node = peerless_node(context, 'controller_node', '--params-file', str(params), '-p',
                  'kp_fixed:=-1.0')
     app: Any = ControllerNode(node)

@@ -49,6 +49,8 @@ plant_node:
 """)
     params = load_ros_parameters(path, 'plant_node')
     assert params == {'substeps': 8, 'label': 'everyone'}
+    with pytest.raises(ConfigError, match="expected a node name with a 'ros__parameters'"):
+        load_ros_parameters(write(tmp_path, 'plant_node: 3\n'), 'plant_node')
 
 
 def test_namespaced_sections(tmp_path: Path) -> None:
@@ -63,8 +65,40 @@ boom:
 """)
     params = load_ros_parameters(path, 'plant_node', namespace='/boom')
     assert params == {'substeps': 3, 'label': 'nested'}
-    with pytest.raises(ConfigError, match="no 'ros__parameters' section for node"):
+    with pytest.raises(ConfigError, match="no 'ros__parameters' section for node '/plant_node'"):
         load_ros_parameters(path, 'plant_node')
+
+
+def test_keys_follow_rcl_bare_key_is_root_namespace_only(tmp_path: Path) -> None:
+    path = write(tmp_path, """
+plant_node:
+  ros__parameters:
+    label: root
+/**/plant_node:
+  ros__parameters:
+    substeps: 5
+/boom/*:
+  ros__parameters:
+    enabled: false
+""")
+    assert load_ros_parameters(path, 'plant_node') == {'label': 'root', 'substeps': 5}
+    assert load_ros_parameters(path, 'plant_node', namespace='/boom') == {
+        'substeps': 5, 'enabled': False}
+    assert load_ros_parameters(path, 'plant_node', namespace='/a/b') == {'substeps': 5}
+    with pytest.raises(ConfigError, match="'/boom/other/x'"):
+        load_ros_parameters(path, 'x', namespace='/boom/other')
+
+
+def test_later_sections_win_in_file_order(tmp_path: Path) -> None:
+    path = write(tmp_path, """
+/boom/plant_node:
+  ros__parameters:
+    substeps: 3
+/**:
+  ros__parameters:
+    substeps: 4
+""")
+    assert load_ros_parameters(path, 'plant_node', namespace='/boom') == {'substeps': 4}
 
 
 def test_nested_parameters_are_flattened(tmp_path: Path) -> None:
