@@ -40,6 +40,12 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
+from boomstab_bringup.tuning import (
+    LoopSetup,
+    controller_params_for,
+    estimator_params_for,
+    sized_scenario,
+)
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_estimator.core import Estimator
 from boomstab_sim.core import model as m
@@ -54,6 +60,7 @@ __all__ = [
     'ClosedLoopPoles',
     'closed_loop_poles',
     'pole_table_text',
+    'table5_poles',
 ]
 
 Array = npt.NDArray[np.float64]
@@ -302,6 +309,30 @@ def closed_loop_poles(
                            zeta=-pole.real / abs(pole), kp=kp, kd=kd,
                            t_operating_s=loop.t, x_error_norm=x_norm, dx_error_norm=dx_norm,
                            poles=poles)
+
+
+def table5_poles(setup: LoopSetup, *, modes: tuple[str, ...] = ('off', 'fuzzy_pd', 'pd')
+                 ) -> dict[str, ClosedLoopPoles]:
+    """Table 5 of the shipped parameter files: the loop's dominant pair per controller mode.
+
+    Every mode runs on the same valve (sized up by 1/``command_headroom``, see
+    :func:`boomstab_bringup.tuning.sized_scenario`) with the estimator told about it, from the
+    setup's scenario (default the paper's) to its operating point.
+
+    Args:
+        setup: Scenario and parameter files (``LoopSetup.load()`` for the shipped ones).
+        modes: Which modes to linearise.
+    """
+    out: dict[str, ClosedLoopPoles] = {}
+    ranges = setup.shipped_ranges()
+    for mode in modes:
+        knobs = setup.shipped_knobs(mode)
+        scenario = sized_scenario(setup.scenario, setup.plant_params, knobs.command_headroom)
+        out[mode] = closed_loop_poles(
+            scenario, plant_params=setup.plant_params,
+            estimator=Estimator(estimator_params_for(setup.estimator_params, knobs, ranges)),
+            controller_params=controller_params_for(setup.controller_params, knobs))
+    return out
 
 
 def pole_table_text(without: ClosedLoopPoles, with_control: ClosedLoopPoles) -> str:

@@ -131,6 +131,7 @@ class Knobs:
         highpass_cutoff_rad_s: The estimator's high-pass on x_error, rad/s.
         range_scale: The fuzzy schedule's normalisation ranges are the estimator file's times
             this factor (1 = as shipped).
+        correction_limit: Largest |correction| (valve fraction), (0, 2].
     """
 
     mode: str
@@ -143,6 +144,7 @@ class Knobs:
     command_headroom: float = 1.0
     highpass_cutoff_rad_s: float = 20.0
     range_scale: float = 1.0
+    correction_limit: float = 1.0
 
     def __post_init__(self) -> None:
         if self.mode not in ('off', 'pd', 'fuzzy_pd'):
@@ -153,10 +155,14 @@ class Knobs:
             raise ValueError('highpass_cutoff_rad_s: must be > 0')
         if not self.range_scale > 0.0:
             raise ValueError('range_scale: must be > 0')
+        if not 0.0 < self.correction_limit <= 2.0:
+            raise ValueError('correction_limit: must be in (0, 2]')
 
     def short(self) -> str:
         """A one-line description for tables."""
         common = f'h={self.command_headroom:.2f} hp={self.highpass_cutoff_rad_s:.0f}'
+        if self.correction_limit != 1.0:
+            common += f' lim={self.correction_limit:.2f}'
         if self.mode == 'pd':
             return f'pd kp={self.kp_fixed:.4g} kd={self.kd_fixed:.4g} {common}'
         if self.mode == 'fuzzy_pd':
@@ -221,7 +227,8 @@ class LoopSetup:
         return Knobs(mode=mode, kp_fixed=c.kp_fixed, kd_fixed=c.kd_fixed, kp_min=c.kp_min,
                      kp_max=c.kp_max, kd_min=c.kd_min, kd_max=c.kd_max,
                      command_headroom=c.command_headroom,
-                     highpass_cutoff_rad_s=self.estimator_params.highpass_cutoff_rad_s)
+                     highpass_cutoff_rad_s=self.estimator_params.highpass_cutoff_rad_s,
+                     correction_limit=c.correction_limit)
 
 
 def sized_scenario(scenario: Scenario, plant_params: PlantParams, headroom: float) -> Scenario:
@@ -262,7 +269,7 @@ def controller_params_for(base: ControllerParams, knobs: Knobs) -> ControllerPar
     return dataclasses.replace(
         base, mode=knobs.mode, kp_fixed=knobs.kp_fixed, kd_fixed=knobs.kd_fixed,
         kp_min=knobs.kp_min, kp_max=knobs.kp_max, kd_min=knobs.kd_min, kd_max=knobs.kd_max,
-        command_headroom=knobs.command_headroom)
+        command_headroom=knobs.command_headroom, correction_limit=knobs.correction_limit)
 
 
 def run_knobs(setup: LoopSetup, knobs: Knobs, *,
@@ -469,7 +476,8 @@ class SearchSpace:
                  'kd_ratio': knobs.kd_min / knobs.kd_max if knobs.kd_max else 0.0,
                  'range_scale': knobs.range_scale,
                  'command_headroom': knobs.command_headroom,
-                 'highpass_cutoff_rad_s': knobs.highpass_cutoff_rad_s}
+                 'highpass_cutoff_rad_s': knobs.highpass_cutoff_rad_s,
+                 'correction_limit': knobs.correction_limit}
         return point
 
     mode: str
@@ -496,9 +504,11 @@ def default_search_space(mode: str) -> SearchSpace:
     ones), log-spaced magnitudes, headroom 0.8 (prototype: 0.7-0.9); the compass then moves
     every dimension inside its bounds: headroom 0.6-1.0, high-pass 5-60 rad/s (the boom mode
     is ~100 rad/s), the fuzzy ranges' min/max ratios 0-1 and the normalisation-range scale
-    0.1-3. The grid is small because one candidate costs two to three 15 s runs.
+    0.1-3, the correction limit 0.05-1. The grid is small because one candidate costs two to
+    three 15 s runs.
     """
     common = (
+        Dimension(name='correction_limit', grid=(1.0,), low=0.05, high=1.0, step=0.2),
         Dimension(name='command_headroom', grid=(0.8,), low=0.6, high=1.0, step=0.1),
         Dimension(name='highpass_cutoff_rad_s', grid=(20.0,), low=5.0, high=60.0, step=10.0),
     )
@@ -507,15 +517,15 @@ def default_search_space(mode: str) -> SearchSpace:
         gains = (
             Dimension(name='kd_fixed', grid=(-6.0, -3.0, -1.5, 3.0), low=-40.0, high=40.0,
                       step=1.0),
-            Dimension(name='kp_fixed', grid=(-150.0, -50.0, 50.0), low=-500.0, high=500.0,
+            Dimension(name='kp_fixed', grid=(-200.0, -100.0, 50.0), low=-800.0, high=800.0,
                       step=50.0),
         )
         return SearchSpace(mode=mode, dimensions=gains + common)
     if mode == 'fuzzy_pd':
         gains = (
-            Dimension(name='kd_max', grid=(-10.0, -5.0, -2.5, 2.5), low=-60.0, high=60.0,
-                      step=2.0),
-            Dimension(name='kp_max', grid=(-150.0, -50.0, 50.0), low=-500.0, high=500.0,
+            Dimension(name='kd_max', grid=(-6.0, -3.0, -1.5, 3.0), low=-40.0, high=40.0,
+                      step=1.0),
+            Dimension(name='kp_max', grid=(-200.0, -100.0, 50.0), low=-800.0, high=800.0,
                       step=50.0),
             Dimension(name='kd_ratio', grid=(0.0,), low=0.0, high=1.0, step=0.25),
             Dimension(name='kp_ratio', grid=(0.0,), low=0.0, high=1.0, step=0.25),
@@ -698,6 +708,10 @@ def render_controller_file(best: Mapping[str, Evaluation], *, provenance: Iterab
     if len(headrooms) > 1:
         raise ValueError('command_headroom: pd and fuzzy_pd were tuned to different headrooms '
                          f'{sorted(headrooms)}; tune them on one valve')
+    limits = {e.knobs.correction_limit for e in (fuzzy, fixed) if e is not None}
+    if len(limits) > 1:
+        raise ValueError('correction_limit: pd and fuzzy_pd were tuned to different limits '
+                         f'{sorted(limits)}; the file holds one')
     headroom = headrooms.pop() if headrooms else params.command_headroom
 
     def source(evaluation: Evaluation | None, mode: str) -> str:
@@ -737,11 +751,10 @@ def render_controller_file(best: Mapping[str, Evaluation], *, provenance: Iterab
         f'    kd_fixed: {_fmt(fx.kd_fixed if fx else params.kd_fixed)}  # s/m ; mode pd. '
         f'Source: {fx_src}',
         f'    command_headroom: {_fmt(headroom)}  # - ; operator 100 % -> this fraction of a '
-        'valve sized up by 1/headroom (run with --size-valve / boomstab compare). Source: '
-        'boomstab tune (both modes on one valve)',
-        f'    correction_limit: {_fmt(params.correction_limit)}  # - ; max |correction| as '
-        'valve fraction. Source: reasoning: 1 = no limit beyond the valve\'s [-1, 1] '
-        '(not searched)',
+        'valve sized up by 1/headroom (boomstab compare/tune size it, docs/tuning.md). Source: '
+        f'boomstab tune, both modes on one valve; {fz_src}',
+        f'    correction_limit: {_fmt(fz.correction_limit if fz else params.correction_limit)}'
+        f'  # - ; max |correction| as valve fraction, both modes. Source: {fz_src}',
         f'    stale_timeout_s: {_fmt(params.stale_timeout_s)}  # s ; inputs older/newer than '
         'this fall back. Source: reasoning: 5 control periods of 1 ms (not searched)',
     ]
@@ -798,6 +811,9 @@ AUTHORITY_VARIANTS: Final = (
      Knobs(mode='pd', kp_fixed=-100.0, command_headroom=0.8)),
     ('fixed PD kp -100, kd -3, headroom 0.8',
      Knobs(mode='pd', kp_fixed=-100.0, kd_fixed=-3.0, command_headroom=0.8)),
+    ('fixed PD kp -100, kd -3, headroom 0.8, correction limit 0.2',
+     Knobs(mode='pd', kp_fixed=-100.0, kd_fixed=-3.0, command_headroom=0.8,
+           correction_limit=0.2)),
 )
 
 

@@ -76,7 +76,8 @@ def test_uncontrolled_loop_poles_match_the_plant_linearisation() -> None:
     assert loop.t_operating_s == pytest.approx(OPERATING_POINT_S)
     assert loop.imag == pytest.approx(pair.imag, rel=0.02)
     assert loop.real == pytest.approx(pair.real, rel=0.05)
-    assert all(p.real < 1e-6 for p in loop.poles)
+    # Stable apart from integrators (position, x_ideal): |s| ~ 0 up to finite-difference noise.
+    assert all(p.real < 1e-3 for p in loop.poles)
 
 
 def test_frozen_gains_are_the_schedule_at_the_operating_point() -> None:

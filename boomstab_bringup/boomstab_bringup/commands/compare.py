@@ -15,6 +15,7 @@ import argparse
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, Final
 
@@ -25,7 +26,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from boomstab_bringup.closed_loop import RunRecord, write_metrics
-from boomstab_bringup.closed_loop_poles import ClosedLoopPoles, closed_loop_poles
+from boomstab_bringup.closed_loop_poles import ClosedLoopPoles, table5_poles
 from boomstab_bringup.tuning import (
     EVENT_NAMES,
     FINAL_SHIFT_LIMIT_M,
@@ -34,8 +35,6 @@ from boomstab_bringup.tuning import (
     PAPER_REDUCTIONS,
     Knobs,
     LoopSetup,
-    controller_params_for,
-    estimator_params_for,
     event_reductions,
     final_shift_m,
     reductions,
@@ -43,7 +42,6 @@ from boomstab_bringup.tuning import (
     run_summary,
     sized_scenario,
 )
-from boomstab_estimator.core import Estimator
 from boomstab_sim.core.scenario import Scenario, load_scenario, paper_scenario_path, scenario_dir
 
 NAME = 'compare'
@@ -79,6 +77,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--generalisation', action='store_true',
                         help='also run the other shipped scenarios (half_speed, ramp, '
                              'start_stop, mass_0p5, mass_1p5) and add their table')
+    parser.add_argument('--workers', type=int, default=1,
+                        help='processes for the generalisation scenarios (default 1)')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
     parser.add_argument('--no-poles', action='store_true', help='skip Table 5')
 
@@ -95,23 +95,16 @@ class Comparison:
 
 
 def estimator_block(record: RunRecord) -> dict[str, float] | None:
-    """The estimator's accuracy against the truth (its ``estimator_accuracy``), if provided."""
+    """The estimator's accuracy against the truth (its ``accuracy_from_run``), if provided."""
     try:
-        from boomstab_estimator.core.accuracy import estimator_accuracy  # noqa: PLC0415
+        from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415
     except ImportError:
         return None
-    est = record.estimator
-    if not est or 'x_hat' not in est:
-        return None
     try:
-        return estimator_accuracy(
-            p_chamber_piston_estimate=est['p_chamber_piston'],
-            p_chamber_piston_true=record.signals['p_chamber_piston'],
-            p_chamber_rod_estimate=est['p_chamber_rod'],
-            p_chamber_rod_true=record.signals['p_chamber_rod'],
-            position_estimate=est['x_hat'], position_true=record.signals['position'])
-    except ValueError:
+        block = accuracy_from_run(record)
+    except (KeyError, ValueError):
         return None
+    return block or None
 
 
 def run_comparison(setup: LoopSetup, *, scenario: Scenario | None = None) -> Comparison:
@@ -132,20 +125,6 @@ def run_comparison(setup: LoopSetup, *, scenario: Scenario | None = None) -> Com
     return Comparison(scenario=use, records=records, summaries=summaries, knobs=knobs)
 
 
-def table5(setup: LoopSetup) -> dict[str, ClosedLoopPoles]:
-    """Dominant poles of the linearised loop with off and with fuzzy_pd (frozen gains)."""
-    out: dict[str, ClosedLoopPoles] = {}
-    ranges = setup.shipped_ranges()
-    for mode in ('off', 'fuzzy_pd', 'pd'):
-        knob = setup.shipped_knobs(mode)
-        scenario = sized_scenario(setup.scenario, setup.plant_params, knob.command_headroom)
-        out[mode] = closed_loop_poles(
-            scenario, plant_params=setup.plant_params,
-            estimator=Estimator(estimator_params_for(setup.estimator_params, knob, ranges)),
-            controller_params=controller_params_for(setup.controller_params, knob))
-    return out
-
-
 # ------------------------------------------------------------------------------------ text
 def _first_events(summary: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     table: dict[str, dict[str, Any]] = {}
@@ -154,19 +133,43 @@ def _first_events(summary: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     return table
 
 
+def initial_offsets(record: RunRecord, summary: Mapping[str, Any]) -> dict[str, float]:
+    """Per event: |P1 at the event - P_final| / P_final in %, the overshoot's floor.
+
+    The Table 6 overshoot is ``max |P1 - P_final| / P_final`` from the event on, so a run can
+    never score below the distance between where P1 starts and where it settles: no controller
+    acting after the event can change that. ``1 - floor / overshoot(off)`` is then the largest
+    overshoot reduction reachable under the metric.
+    """
+    p_atm = record.plant_params.atmospheric_pressure_abs_pa
+    out: dict[str, float] = {}
+    for name, event in _first_events(summary).items():
+        index = int(np.searchsorted(record.t, event['t_s'] - 1e-9))
+        p_start = float(record['p_chamber_piston'][index]) - p_atm
+        p_final = float(event['p_final_pa'])
+        out[name] = 100.0 * abs(p_start - p_final) / p_final if p_final > 0 else math.nan
+    return out
+
+
 def targets(comparison: Comparison) -> dict[str, Any]:
     """Which of issue 4's targets fuzzy_pd meets on this scenario (and pd, for reference)."""
     off = comparison.summaries['off']
+    off_events = _first_events(off)
     result: dict[str, Any] = {}
     for mode in ('pd', 'fuzzy_pd'):
         run = comparison.summaries[mode]
         red = reductions(off, run)
+        floors = initial_offsets(comparison.records[mode], run)
         per_event = {}
         for name, (os_target, ts_target) in PAPER_REDUCTIONS.items():
             got_os, got_ts = red.get(name, (math.nan, math.nan))
+            off_os = float(off_events[name]['overshoot_pct']) if name in off_events else math.nan
+            floor = floors.get(name, math.nan)
             per_event[name] = {
                 'overshoot_reduction_pct': got_os, 'overshoot_target_pct': os_target,
                 'overshoot_met': bool(got_os >= os_target),
+                'initial_offset_pct': floor,
+                'reachable_overshoot_reduction_pct': 100.0 * (1.0 - floor / off_os),
                 'settling_reduction_pct': got_ts, 'settling_target_pct': ts_target,
                 'settling_met': bool(got_ts >= ts_target)}
         shift = final_shift_m(off, run)
@@ -211,17 +214,23 @@ def table6_markdown(comparison: Comparison) -> str:
 def reductions_markdown(comparison: Comparison, met: Mapping[str, Any]) -> str:
     """Relative reductions against off, beside the paper's, with met / MISSED."""
     lines = ['| Event | Overshoot: fuzzy PD | fixed PD | paper (target) | fuzzy PD target | '
-             'Settling: fuzzy PD | fixed PD | paper (target) | fuzzy PD target |',
-             '|---|---|---|---|---|---|---|---|---|']
+             'reachable* | Settling: fuzzy PD | fixed PD | paper (target) | fuzzy PD target |',
+             '|---|---|---|---|---|---|---|---|---|---|']
     for name in EVENT_NAMES:
         fz = met['fuzzy_pd']['events'][name]
         pd = met['pd']['events'][name]
         lines.append(
             f'| {_EVENT_TITLES[name]} | {fz["overshoot_reduction_pct"]:.1f} % | '
             f'{pd["overshoot_reduction_pct"]:.1f} % | {fz["overshoot_target_pct"]:.1f} % | '
-            f'{_mark(fz["overshoot_met"])} | {fz["settling_reduction_pct"]:.1f} % | '
+            f'{_mark(fz["overshoot_met"])} | '
+            f'{fz["reachable_overshoot_reduction_pct"]:.1f} % | '
+            f'{fz["settling_reduction_pct"]:.1f} % | '
             f'{pd["settling_reduction_pct"]:.1f} % | {fz["settling_target_pct"]:.1f} % | '
             f'{_mark(fz["settling_met"])} |')
+    lines += ['', '*reachable: the largest overshoot reduction the Table 6 metric allows the '
+              'fuzzy PD run, `1 - |P1(event) - P_final| / P_final / overshoot(off)`: the '
+              'overshoot counts the distance from where P1 starts to where it settles, which '
+              'no correction after the event can change.']
     return '\n'.join(lines)
 
 
@@ -323,6 +332,11 @@ def generalisation_row(comparison: Comparison) -> dict[str, Any]:
             row[mode]['events_settling_improved'] = sum(r[3] > 0 for r in per_event)
             row[mode]['events'] = len(per_event)
     return row
+
+
+def _generalisation_job(job: tuple[LoopSetup, Path]) -> dict[str, Any]:
+    setup, path = job
+    return generalisation_row(run_comparison(setup, scenario=load_scenario(path)))
 
 
 def generalisation_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -429,15 +443,16 @@ def run(args: argparse.Namespace) -> int:
                            controller_params_path=args.controller_params)
     comparison = run_comparison(setup)
     met = targets(comparison)
-    poles = None if args.no_poles else table5(setup)
+    poles = None if args.no_poles else table5_poles(setup)
     generalisation = None
     if args.generalisation:
-        generalisation = []
-        for case in GENERALISATION_SCENARIOS:
-            path = scenario_dir() / f'{case}.yaml'
-            if path.is_file():
-                generalisation.append(generalisation_row(
-                    run_comparison(setup, scenario=load_scenario(path))))
+        paths = [scenario_dir() / f'{case}.yaml' for case in GENERALISATION_SCENARIOS]
+        jobs = [(setup, path) for path in paths if path.is_file()]
+        if args.workers > 1 and len(jobs) > 1:
+            with ProcessPoolExecutor(max_workers=args.workers) as pool:
+                generalisation = list(pool.map(_generalisation_job, jobs))
+        else:
+            generalisation = [_generalisation_job(job) for job in jobs]
     figures = [] if args.no_plots else plot_comparison(comparison, args.out)
     metrics_path = write_metrics(args.out / 'metrics.json',
                                  _metrics(comparison, met, setup, poles, generalisation))

@@ -65,11 +65,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='wall-clock budget per mode in seconds (default 900)')
     parser.add_argument('--workers', type=int, default=1,
                         help='processes evaluating candidates in parallel (default 1)')
+    parser.add_argument('--min-step-fraction', type=float, default=0.125,
+                        help='refinement stops when its steps are this fraction of the initial '
+                             'ones (default 0.125)')
     parser.add_argument('--quick', action='store_true',
                         help='a tiny grid and one refinement pass (for tests and smoke runs)')
     parser.add_argument('--start', type=Path, default=None,
                         help="a previous run's OUT/best.json: its best points are evaluated "
                              'first and may start the refinement (warm start)')
+    parser.add_argument('--keep-estimator', action='store_true',
+                        help="do not search the estimator's high-pass and range scale (keep "
+                             'the estimator file as it is)')
     parser.add_argument('--refine-only', action='store_true',
                         help='with --start: skip the grid, refine from the start points only')
     parser.add_argument('--out', type=Path, default=Path('out/tune'), help='output folder')
@@ -88,12 +94,21 @@ def _quick(space: SearchSpace) -> SearchSpace:
 
 
 def _fixed_valve(space: SearchSpace, best: Evaluation) -> SearchSpace:
-    """``space`` without headroom and high-pass: both fixed to ``best``'s (one machine)."""
-    dims = tuple(d for d in space.dimensions
-                 if d.name not in ('command_headroom', 'highpass_cutoff_rad_s'))
-    fixed = {**space.fixed, 'command_headroom': best.knobs.command_headroom,
-             'highpass_cutoff_rad_s': best.knobs.highpass_cutoff_rad_s}
+    """``space`` without headroom, high-pass, correction limit: fixed to ``best``'s (one file)."""
+    shared = ('command_headroom', 'highpass_cutoff_rad_s', 'correction_limit')
+    dims = tuple(d for d in space.dimensions if d.name not in shared)
+    fixed = {**space.fixed, **{name: getattr(best.knobs, name) for name in shared}}
     return dataclasses.replace(space, dimensions=dims, fixed=fixed)
+
+
+def _keep_estimator(space: SearchSpace, setup: LoopSetup) -> SearchSpace:
+    """``space`` with the high-pass and range scale fixed to the estimator file's values."""
+    owned = {'highpass_cutoff_rad_s': setup.estimator_params.highpass_cutoff_rad_s,
+             'range_scale': 1.0}
+    dims = tuple(d for d in space.dimensions if d.name not in owned)
+    kept = {name: value for name, value in owned.items()
+            if any(d.name == name for d in space.dimensions)}
+    return dataclasses.replace(space, dimensions=dims, fixed={**space.fixed, **kept})
 
 
 def _search_markdown(results: dict[str, SearchResult]) -> str:
@@ -166,19 +181,23 @@ def run(args: argparse.Namespace) -> int:
         space = default_search_space(mode)
         if mode == 'pd' and 'fuzzy_pd' in results:
             space = _fixed_valve(space, results['fuzzy_pd'].best)
+        if args.keep_estimator:
+            space = _keep_estimator(space, setup)
         if args.quick:
             space = _quick(space)
         print(f'--- searching {mode}: {", ".join(d.name for d in space.dimensions)} '
               f'(budget {args.budget_s:.0f} s, {args.workers} worker(s))', flush=True)
         results[mode] = search(setup, space, time_budget_s=args.budget_s,
                                workers=args.workers, refine_from=1 if args.quick else 2,
-                               min_step_fraction=0.5 if args.quick else 0.125,
+                               min_step_fraction=0.5 if args.quick else args.min_step_fraction,
                                starts=starts.get(mode, ()),
                                use_grid=not (args.refine_only and mode in starts),
                                log=lambda line: print(line, flush=True))
     stamp = datetime.datetime.now(datetime.UTC).strftime('%Y-%m-%d %H:%M UTC')
     flags = ''.join(f' {flag}' for flag, on in (('--quick', args.quick),
-                                                ('--refine-only', args.refine_only)) if on)
+                                                ('--refine-only', args.refine_only),
+                                                ('--keep-estimator', args.keep_estimator))
+                    if on)
     start = f' --start {args.start}' if args.start is not None else ''
     provenance = [f'{stamp}: boomstab tune --mode {args.mode} --budget-s {args.budget_s:g}'
                   f'{flags}{start} on {scenario_path.name}',
