@@ -14,7 +14,7 @@ plant_node:
     tank_pressure_abs_pa: 101325.0  # Pa absolute, vented reservoir (reasoning)
     # --- pressure-compensated proportional valve (Eqs. 1-3, 16)
     compensator_dp_pa: 10e5  # Pa, P_PC of Eq. 1 (typical 8-15 bar, reasoning)
-    valve_max_flow_m3s: 0.000167127  # m^3/s at 100 % opening (10.3 l/min); calibration in [9, 12.3] l/min, kept below the 12.7 l/min that 325 mm in 3 s allows (feasibility notes)
+    valve_max_flow_m3s: 0.000167127  # m^3/s at 100 % opening (10.0 l/min); calibration in [9, 12.3] l/min, kept below the 12.7 l/min that 325 mm in 3 s allows (feasibility notes)
     meter_out_gain_ratio: 0.357583  # meter-out (A->T, B->T) flow gain / meter-in gain; calibration in [0.2, 2] (a restrictive meter-out notch, common on valves for overrunning loads)
     spool_wn_rad_s: 574.21  # rad/s, Eq. 3 natural frequency; calibration within [150, 800] (hard constraint >= 150: valve with electrical position feedback)
     spool_zeta: 0.7  # Eq. 3 damping ratio (typical datasheet value)

@@ -47,5 +47,8 @@ def run(args: argparse.Namespace) -> int:
     if args.all:
         print('all poles:')
         for pole, wn, zeta in pole_table(lin):
+            if wn < 1e-6:  # position, and CBV pilots inside their hysteresis band
+                print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  (integrator)')
+                continue
             print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  wn {wn:10.1f}  zeta {zeta:7.4f}')
     return 0
