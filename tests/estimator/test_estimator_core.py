@@ -16,7 +16,9 @@ from boomstab_estimator.core import Estimate, Estimator, EstimatorMode, Estimato
 # the valve flow and work-port pressure in closed form (Eqs. 20, 32).
 STATIC = EstimatorParams(spool_wn_rad_s=0.0, spool_full_stroke_time_s=0.0,
                          line_volume_extend_m3=0.0, line_volume_retract_m3=0.0,
-                         valve_max_flow_m3s=2.5e-4)
+                         valve_max_flow_m3s=2.5e-4, check_open_timeout_s=0.0)
+# (check_open_timeout_s=0: the synthetic motions are under way from the first sample, so there
+# is no hose to fill before the one-way valve opens.)
 DT = 1e-3
 
 
@@ -175,3 +177,32 @@ def test_constant_pressure_and_zero_command_leave_x_error_at_zero(p_we, p_wr, st
         assert out.x_error == 0.0
         assert out.dx_error == 0.0
         assert out.x_hat == EstimatorParams().initial_position_m
+
+
+def test_fed_chamber_stays_sealed_until_the_port_reaches_it():
+    # Start of an extension from rest: the hose fills from tank pressure; until P_we reaches
+    # the sealed P1 the one-way valve is shut, the chamber keeps its pressure and the flow only
+    # compresses the hose, so the piston does not move (Eq. 20 would put P1 at the low P_we).
+    params = dataclasses.replace(EstimatorParams(), spool_wn_rad_s=0.0,
+                                 spool_full_stroke_time_s=0.0, initial_position_m=0.1)
+    est = Estimator(params)
+    est.update(0.0, 1e5, 3e5, 0.0, 0.0)
+    q = params.valve_max_flow_m3s
+    beta, v_line = params.bulk_modulus_line_pa, params.line_volume_extend_m3
+    p_we = 1e5
+    outs = []
+    p_history = []
+    for k in range(1, 40):
+        # The whole flow compresses the hose (trapezoidal like the estimator: the valve opens
+        # at the first step).
+        p_we += beta / v_line * q * DT * (0.5 if k == 1 else 1.0)
+        p_history.append(p_we)
+        outs.append(est.update(k * DT, p_we, 3e5, 1.0, 1.0))
+    sealed = [o for o, p in zip(outs, p_history, strict=True)
+              if p < params.initial_p_chamber_piston_abs_pa]
+    assert len(sealed) > 5
+    for out in sealed:
+        assert out.p_chamber_piston == pytest.approx(params.initial_p_chamber_piston_abs_pa,
+                                                     abs=1.0)
+        assert out.x_hat == pytest.approx(0.1, abs=1e-6)
+    assert outs[-1].p_chamber_piston > params.initial_p_chamber_piston_abs_pa + 1e5

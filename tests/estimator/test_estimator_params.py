@@ -28,7 +28,8 @@ def test_areas_from_table_2():
     params = EstimatorParams()
     assert params.piston_area_m2 == pytest.approx(1.9635e-3, rel=1e-4)
     assert params.rod_side_area_m2 == pytest.approx(1.4726e-3, rel=1e-4)
-    assert params.rod_max_volume_m3 == pytest.approx(5e-5 + 1.4726e-3 * 0.325, rel=1e-4)
+    assert params.rod_max_volume_m3 == pytest.approx(params.rod_dead_volume_m3 + 1.4726e-3 * 0.325,
+                                                     rel=1e-4)
 
 
 @pytest.mark.parametrize(('field', 'value'), [

@@ -11,7 +11,8 @@ Order of one step:
 3. Spool of the valve from ``u_valve`` and the valve's line flows (:mod:`.valve`, Eqs. 1-3, 16);
    a second, nominal spool from ``u_operator`` drives ``x_ideal`` (Eqs. 35-36).
 4. Position from the chamber whose pressure comes from its work port (:mod:`.position`,
-   Eqs. 32-34): the fed chamber in motion, the open side at a stop; frozen at REST.
+   Eqs. 32-34): the fed chamber in motion (taken as sealed at the start of a motion until its
+   one-way valve opens), the open side at a stop; frozen at REST.
 5. Chamber pressures (:mod:`.chamber`): work-port side algebraic (Eqs. 20, 22, 25-27), the
    other side by the implicit build-up step (Eqs. 21, 23, 24) with the new position.
 6. ``x_error = x_ideal - x_hat`` (Eq. 37), high-passed, differentiated, normalised
@@ -140,6 +141,9 @@ class Estimator:
         self._x_hat = p.initial_position_m
         self._x_ideal = p.initial_position_m
         self._v_hat = 0.0
+        self._gate_mode: EstimatorMode | None = None
+        self._gate_start = 0.0
+        self._gate_open = False
         self._rejected = 0
         self._consecutive_bad = 0
         self._last: Estimate | None = None
@@ -262,21 +266,26 @@ class Estimator:
 
         # Position from the chamber that reads its port (Eqs. 32-34).
         x_old = self._x_hat
+        sources, check_closed = self._gate_fed_side(t, mode, sources, fed_piston, fed_rod)
         if mode == EstimatorMode.REST or dt <= 0.0:
             x_new = x_old
         else:
-            use_piston = sources[0] == ChamberSource.WORK_PORT and (
-                sources[1] != ChamberSource.WORK_PORT or spool >= 0.0)
+            if check_closed:  # the fed chamber is sealed: only the hose takes up volume
+                use_piston = mode == EstimatorMode.EXTENSION
+                dp_piston = dp_rod = 0.0
+            else:
+                use_piston = sources[0] == ChamberSource.WORK_PORT and (
+                    sources[1] != ChamberSource.WORK_PORT or spool >= 0.0)
+                dp_piston = fed_piston - self._fed_piston
+                dp_rod = fed_rod - self._fed_rod
             if use_piston:
                 dx = position_increment(
                     x_old, side='piston', valve_volume_m3=volume_extend,
-                    dp_chamber=fed_piston - self._fed_piston,
-                    dp_work=p_we - self._p_work_extend, params=p)
+                    dp_chamber=dp_piston, dp_work=p_we - self._p_work_extend, params=p)
             else:
                 dx = position_increment(
                     x_old, side='rod', valve_volume_m3=volume_retract,
-                    dp_chamber=fed_rod - self._fed_rod,
-                    dp_work=p_wr - self._p_work_retract, params=p)
+                    dp_chamber=dp_rod, dp_work=p_wr - self._p_work_retract, params=p)
             x_new = clamp_to_stroke(x_old + dx, p)
         velocity = (x_new - x_old) / dt if dt > 0.0 else 0.0
         v_hat = _low_pass(self._v_hat, velocity, p.velocity_filter_rad_s, dt)
@@ -316,6 +325,38 @@ class Estimator:
             dx_error_norm=normalise(dx_error, p.dx_error_min_m_s, p.dx_error_max_m_s),
             degraded=False, rejected_samples=self._rejected)
         return self._last
+
+    def _gate_fed_side(self, t: float, mode: EstimatorMode,
+                       sources: tuple[ChamberSource, ChamberSource], fed_piston: float,
+                       fed_rod: float) -> tuple[tuple[ChamberSource, ChamberSource], bool]:
+        """Keep the fed chamber sealed until its one-way valve opens at the start of a motion.
+
+        At the start of an extension the valve first fills the hose: P_we rises from the line's
+        pressure, and until ``P_we - (R1 + R_trans) Q`` reaches the chamber's estimate the
+        one-way valve is shut and the chamber is sealed (build-up); the position equation then
+        counts the chamber's pressure as constant, so the valve flow goes into the hose's
+        compression and whatever is left (if the sealed estimate was too high) into motion.
+        Once the port reaches the chamber (or after ``check_open_timeout_s``) the chamber
+        follows its port for the rest of the motion. Retraction likewise on the rod side.
+        Returns the sources and whether the one-way valve is taken as shut.
+        """
+        if mode not in (EstimatorMode.EXTENSION, EstimatorMode.RETRACTION):
+            self._gate_mode = None
+            return sources, False
+        if mode != self._gate_mode:
+            self._gate_mode = mode
+            self._gate_start = t
+            self._gate_open = False
+        if not self._gate_open:
+            if mode == EstimatorMode.EXTENSION:
+                reached = fed_piston >= self._p_piston
+            else:
+                reached = fed_rod >= self._p_rod
+            timed_out = t - self._gate_start >= self.params.check_open_timeout_s
+            self._gate_open = reached or timed_out
+        if self._gate_open:
+            return sources, False
+        return (ChamberSource.BUILD_UP, ChamberSource.BUILD_UP), True
 
     def _static_balance(self, mode: EstimatorMode, sources: tuple[ChamberSource, ChamberSource],
                         dt: float, p_piston: float, p_rod: float) -> tuple[float, float]:

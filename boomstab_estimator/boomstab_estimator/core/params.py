@@ -39,22 +39,22 @@ class EstimatorParams:
     bore_diameter_m: float = 0.050  # m, D1, seed Table 2
     rod_diameter_m: float = 0.025  # m, D2, seed Table 2
     stroke_m: float = 0.325  # m, seed Table 2
-    piston_dead_volume_m3: float = 5e-5  # m^3, V1min of Eq. 30 (identification)
-    rod_dead_volume_m3: float = 5e-5  # m^3, V2 at full extension, V2max = this + A2*stroke
-    line_volume_extend_m3: float = 3.27727e-4  # m^3, valve-to-CBV hose on the P_we side
-    line_volume_retract_m3: float = 3.27727e-4  # m^3, valve-to-CBV hose on the P_wr side
-    bulk_modulus_piston_pa: float = 1.24461e9  # Pa, beta_1 (effective, identification)
-    bulk_modulus_rod_pa: float = 1.24461e9  # Pa, beta_2 (effective, identification)
-    bulk_modulus_line_pa: float = 1.24461e9  # Pa, hoses (effective, identification)
+    piston_dead_volume_m3: float = 4.83935e-05  # m^3, V1min of Eq. 30 (identification)
+    rod_dead_volume_m3: float = 5.87659e-05  # m^3, V2 at full extension, V2max = this + A2*stroke
+    line_volume_extend_m3: float = 0.000379364  # m^3, valve-to-CBV hose on the P_we side
+    line_volume_retract_m3: float = 0.000379364  # m^3, valve-to-CBV hose on the P_wr side
+    bulk_modulus_piston_pa: float = 1.25638e+09  # Pa, beta_1 (effective, identification)
+    bulk_modulus_rod_pa: float = 1.25638e+09  # Pa, beta_2 (effective, identification)
+    bulk_modulus_line_pa: float = 1.25638e+09  # Pa, hoses (effective, identification)
     atmospheric_pressure_abs_pa: float = 101325.0  # Pa absolute, standard atmosphere
     chamber_pressure_floor_abs_pa: float = 2e4  # Pa absolute, cavitation floor (reasoning)
     # --- proportional valve: load-independent flow (Eqs. 1-3, 16)
-    valve_max_flow_m3s: float = 1.71397e-4  # m^3/s, Q_max at 100 % command (identification)
+    valve_max_flow_m3s: float = 0.000167127  # m^3/s, Q_max at 100 % command (identification)
     spool_wn_rad_s: float = 574.21  # rad/s, Eq. 3 natural frequency (datasheet); 0 = no lag
     spool_zeta: float = 0.7  # Eq. 3 damping ratio (datasheet)
-    spool_full_stroke_time_s: float = 0.00563475  # s, slew limit 0 -> 100 % (datasheet); 0 = none
+    spool_full_stroke_time_s: float = 0.00484006  # s, slew limit 0 -> 100 % (datasheet); 0 = none
     compensator_dp_pa: float = 10e5  # Pa, P_PC of Eq. 1, sets the meter-out gain (datasheet)
-    meter_out_gain_ratio: float = 0.358963  # meter-out / meter-in flow gain (datasheet)
+    meter_out_gain_ratio: float = 0.357583  # meter-out / meter-in flow gain (datasheet)
     tank_pressure_abs_pa: float = 101325.0  # Pa abs, vented reservoir (reasoning)
     pump_flow_m3s: float = 4.5e-4  # m^3/s, 27 l/min fixed pump, seed Table 2
     relief_setting_pa: float = 150e5  # Pa gauge, main relief 150 bar, seed Table 2
@@ -62,22 +62,23 @@ class EstimatorParams:
     x_ideal_through_spool: bool = True  # x_ideal (Eq. 35) sees the nominal spool response
     operator_to_valve_gain: float = 1.0  # valve fraction per operator fraction (headroom)
     # --- one-way valves and lines (Eqs. 19-20, 22), linear resistances
-    r1_pa_s_m3: float = 3.04706e8  # Pa s/m^3, R1, one-way valve extension side (identification)
-    r_trans_extend_pa_s_m3: float = 2.72233e9  # Pa s/m^3, R_trans(e) (identification)
-    r2_pa_s_m3: float = 3.04706e8  # Pa s/m^3, R2, one-way valve retraction side (identification)
-    r_trans_retract_pa_s_m3: float = 1.23704e9  # Pa s/m^3, R_trans(r) (identification)
+    r1_pa_s_m3: float = 2.97115e+08  # Pa s/m^3, R1, one-way valve extension side (identification)
+    r_trans_extend_pa_s_m3: float = 2.1097e+09  # Pa s/m^3, R_trans(e) (identification)
+    r2_pa_s_m3: float = 2.97115e+08  # Pa s/m^3, R2, one-way valve retraction side (identification)
+    r_trans_retract_pa_s_m3: float = 1.68853e+09  # Pa s/m^3, R_trans(r) (identification)
     # --- counterbalance valves for the return-side build-up (Eqs. 8-10, 14-15, 18)
     cbv_pilot_ratio: float = 3.0  # alpha, seed Table 2
-    cbv_flow_gain: float = 6.04772e-7  # m^3/s/sqrt(Pa), K_CBV fully open (identification)
-    check_flow_gain: float = 7.5e-7  # m^3/s/sqrt(Pa), one-way valve fully open (identification)
-    cbv_piston_crack_pa: float = 1.99447e7  # Pa, piston-side cracking P_crCBV (identification)
-    cbv_piston_span_pa: float = 3.16356e6  # Pa, P_OPCBV - P_crCBV, piston side (identification)
-    cbv_rod_crack_pa: float = 2.77696e6  # Pa, rod-side cracking (identification)
-    cbv_rod_span_pa: float = 2.33181e6  # Pa, rod side full-open minus cracking (identification)
+    cbv_flow_gain: float = 6.10248e-07  # m^3/s/sqrt(Pa), K_CBV fully open (identification)
+    check_flow_gain: float = 7.5e-07  # m^3/s/sqrt(Pa), one-way valve fully open (identification)
+    cbv_piston_crack_pa: float = 2.03585e+07  # Pa, piston-side cracking P_crCBV (identification)
+    cbv_piston_span_pa: float = 3.29485e+06  # Pa, P_OPCBV - P_crCBV, piston side (identification)
+    cbv_rod_crack_pa: float = 2.594e+06  # Pa, rod-side cracking (identification)
+    cbv_rod_span_pa: float = 2.77668e+06  # Pa, rod side full-open minus cracking (identification)
     # --- which chamber comes from its work port in the stop modes (Eqs. 25-27)
     stop_after_retraction_piston_source: str = 'build_up'  # Eq. 24 form; 'work_port' = Eq. 26
     stop_after_retraction_rod_source: str = 'work_port'  # Eq. 27: P2 = P_wr
     switch_blend_time_s: float = 0.02  # s, bumpless hand-over between pressure sources
+    check_open_timeout_s: float = 0.1  # s, longest wait for the fed one-way valve; 0 = no wait
     # --- modes (Section 4.1)
     command_deadband: float = 0.01  # fraction, |U_cmd| below this counts as 0 (reasoning)
     valve_deadband: float = 0.01  # fraction, |x_v| above this moves the boom (reasoning)
@@ -88,7 +89,7 @@ class EstimatorParams:
     # --- initial state (Section 4.2)
     initial_position_m: float = 0.010  # m, x_hat(0); seed Section 4.2 takes x = 0
     initial_pressure_source: str = 'parameter'  # 'work_port' or 'parameter'
-    initial_p_chamber_piston_abs_pa: float = 4.958e6  # Pa abs, holding pressure at start
+    initial_p_chamber_piston_abs_pa: float = 4.32642e+06  # Pa abs, holding pressure at start
     initial_p_chamber_rod_abs_pa: float = 3e5  # Pa abs, trapped rod-side pressure at start
     # --- static load balance in the stop modes (an addition to the seed, docs/estimator.md)
     load_average_time_s: float = 0.5  # s, averaging of (P1-Patm)A1-(P2-Patm)A2 in motion
@@ -103,10 +104,10 @@ class EstimatorParams:
     highpass_cutoff_rad_s: float = 20.0  # rad/s, 2nd-order Butterworth high-pass on x_error
     highpass_order: int = 2  # 1 or 2
     derivative_cutoff_rad_s: float = 300.0  # rad/s, roll-off of the dx_error differentiator
-    x_error_min_m: float = -0.002194  # m, normalisation range (boomstab ranges)
-    x_error_max_m: float = 0.002712  # m, normalisation range (boomstab ranges)
-    dx_error_min_m_s: float = -0.1343  # m/s, normalisation range (boomstab ranges)
-    dx_error_max_m_s: float = 0.2119  # m/s, normalisation range (boomstab ranges)
+    x_error_min_m: float = -0.002216  # m, normalisation range (boomstab ranges)
+    x_error_max_m: float = 0.001897  # m, normalisation range (boomstab ranges)
+    dx_error_min_m_s: float = -0.1113  # m/s, normalisation range (boomstab ranges)
+    dx_error_max_m_s: float = 0.1563  # m/s, normalisation range (boomstab ranges)
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
@@ -184,7 +185,7 @@ _MAY_BE_ZERO = frozenset({
     'rest_settle_time_s',
     'initial_position_m', 'pressure_filter_rad_s', 'rest_steady_band_pa',
     'velocity_filter_rad_s', 'meter_out_gain_ratio', 'static_correction_time_s',
-    'relief_override_pa',
+    'relief_override_pa', 'check_open_timeout_s',
 })
 
 
