@@ -6,9 +6,28 @@ PACKAGES := boomstab_middleware boomstab_sim boomstab_estimator boomstab_control
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
-.PHONY: venv test lint typecheck pytest demo bench clean
+.PHONY: venv ros-venv test lint typecheck pytest demo bench clean
 
 venv: $(STAMP)
+
+# ROS 2 Jazzy (rclpy on rmw_fastrtps_cpp) from PyPI wheels in a venv of its own, with
+# boomstab_msgs built by the real rosidl, for the tests that run our nodes on rclpy and
+# against real ROS nodes. Kept apart from .venv: where rclpy imports, nodes pick rclpy.
+# If it cannot be built (no Python 3.11, no cmake), those tests skip and say why.
+ROS_VENV := .venv-ros
+ROS_STAMP := $(ROS_VENV)/.installed
+
+ros-venv: $(ROS_STAMP)
+
+$(ROS_STAMP): tests/middleware/make_ros_venv.sh requirements.txt $(wildcard boomstab_msgs/msg/*.msg)
+	rm -rf $(ROS_VENV)
+	if bash tests/middleware/make_ros_venv.sh $(ROS_VENV) --with-msgs > /dev/null \
+	    && $(ROS_VENV)/bin/python -m pip install --quiet -c requirements.txt numba scipy rosbags; \
+	then touch $(ROS_STAMP); \
+	else echo 'WARNING: ROS 2 venv not built; the rclpy tests will skip' >&2; fi
+
+ROS_ENV = $(if $(wildcard $(ROS_STAMP)),BOOMSTAB_ROS_PYTHON=$(CURDIR)/$(ROS_VENV)/bin/python \
+    BOOMSTAB_ROS_MSGS_PREFIX=$(CURDIR)/$(ROS_VENV)/boomstab_msgs)
 
 $(STAMP): requirements.txt $(foreach p,$(PACKAGES),$(p)/setup.py $(p)/setup.cfg)
 	$(PYTHON) -m venv $(VENV)
@@ -26,8 +45,8 @@ typecheck: $(STAMP)
 	    boomstab_estimator/boomstab_estimator boomstab_controller/boomstab_controller \
 	    boomstab_bringup/boomstab_bringup
 
-pytest: $(STAMP)
-	$(BIN)/python -m pytest
+pytest: $(STAMP) $(ROS_STAMP)
+	$(ROS_ENV) $(BIN)/python -m pytest
 
 test: lint typecheck pytest
 
@@ -38,4 +57,4 @@ bench: $(STAMP)
 	for f in bench/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) out build install log .mypy_cache .ruff_cache .pytest_cache
+	rm -rf $(VENV) $(ROS_VENV) out build install log .mypy_cache .ruff_cache .pytest_cache
