@@ -8,18 +8,20 @@ Also reports one full 15 s paper run through the in-process closed loop.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from typing import Any
 
 from boomstab_bringup.closed_loop import run_closed_loop
 from boomstab_sim.core.integrator import advance, advance_py
-from boomstab_sim.core.params import load_plant_params, pack_params
+from boomstab_sim.core.params import PlantParams, load_plant_params, pack_params
 from boomstab_sim.core.plant import initial_state
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 DT = 1e-3
 
 
-def _stepping_time(step, params, seconds: float) -> float:  # type: ignore[no-untyped-def]
-    plant_params = load_plant_params()
+def _stepping_time(step: Callable[..., Any], params: PlantParams, seconds: float) -> float:
+    plant_params = params
     arr = pack_params(plant_params)
     x = initial_state(plant_params)
     n = round(seconds / DT)
