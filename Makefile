@@ -21,10 +21,12 @@ ros-venv: $(ROS_STAMP)
 
 $(ROS_STAMP): tests/middleware/make_ros_venv.sh requirements.txt $(wildcard boomstab_msgs/msg/*.msg)
 	rm -rf $(ROS_VENV)
-	if bash tests/middleware/make_ros_venv.sh $(ROS_VENV) --with-msgs > /dev/null \
-	    && $(ROS_VENV)/bin/python -m pip install --quiet -c requirements.txt numba scipy rosbags; \
+	if bash tests/middleware/make_ros_venv.sh $(ROS_VENV) --with-msgs > $(ROS_VENV).log 2>&1 \
+	    && $(ROS_VENV)/bin/python -m pip install --quiet -c requirements.txt numba scipy rosbags \
+	        >> $(ROS_VENV).log 2>&1; \
 	then touch $(ROS_STAMP); \
-	else echo 'WARNING: ROS 2 venv not built; the rclpy tests will skip' >&2; fi
+	else grep -v 'WARNING: Location' $(ROS_VENV).log | tail -n 25 >&2; \
+	    echo 'WARNING: ROS 2 venv not built (log above); the rclpy tests will skip' >&2; fi
 
 ROS_ENV = $(if $(wildcard $(ROS_STAMP)),BOOMSTAB_ROS_PYTHON=$(CURDIR)/$(ROS_VENV)/bin/python \
     BOOMSTAB_ROS_MSGS_PREFIX=$(CURDIR)/$(ROS_VENV)/boomstab_msgs)
