@@ -66,7 +66,7 @@ class Publisher:
                 print(f'published {pub.topic_name} {self.counts[key]}', flush=True)
 
     def loop(self):
-        if not wait_for_subscribers(self.node, list(self.pubs.values()), timeout_sec=20):
+        if not wait_for_subscribers(self.node, list(self.pubs.values()), timeout_sec=90):
             print('subscribers did not match', flush=True)
             return 1
         self.wait_progress(-1)
