@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import os
 import re
 import shutil
 import signal
@@ -46,6 +45,7 @@ from types import FrameType
 from typing import Any
 
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
+from boomstab_middleware.paramfile import ConfigError, shipped_config_path
 
 __all__ = [
     'CONTROLLERS',
@@ -79,17 +79,10 @@ def config_path(name: str) -> Path:
     """A file of ``boomstab_bringup/config`` (source tree, or the installed share folder).
 
     Raises:
-        FileNotFoundError: Not found in any of the places (they are listed).
+        ConfigError: Not found in any of the places (they are listed).
     """
-    candidates = [Path(__file__).resolve().parents[1] / 'config' / name,
-                  Path(sys.prefix) / 'share' / 'boomstab_bringup' / 'config' / name]
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        if prefix:
-            candidates.append(Path(prefix) / 'share' / 'boomstab_bringup' / 'config' / name)
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate
-    raise FileNotFoundError(f'{name}: not found in {", ".join(map(str, candidates))}')
+    return shipped_config_path('boomstab_bringup', name,
+                               source_package_dir=Path(__file__).resolve().parents[1])
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -472,7 +465,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     try:
         result = run_bringup(options)
-    except (FileExistsError, FileNotFoundError) as exc:
+    except (FileExistsError, FileNotFoundError, ConfigError) as exc:
         print(f'bringup: error: {exc}', file=sys.stderr)
         return 2
     if result.status != 0:

@@ -39,7 +39,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('-v', '--verbose', action='store_true', help='debug logging')
     subparsers = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
     for module in _command_modules():
-        sub = subparsers.add_parser(module.NAME, help=module.HELP, description=module.HELP)
+        # argparse %-formats help strings: a literal '%' (e.g. '+100 %') must be doubled.
+        text = module.HELP.replace('%', '%%')
+        sub = subparsers.add_parser(module.NAME, help=text, description=text)
         module.add_arguments(sub)
         sub.set_defaults(_run=module.run)
     return parser

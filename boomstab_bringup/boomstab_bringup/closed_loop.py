@@ -117,7 +117,10 @@ def run_closed_loop(
     plant = Plant(params, mass_scale=scenario.mass_scale, noise=scenario.noise,
                   seed=scenario.seed)
     n_steps = round(scenario.duration_s / dt)
-    t: Array = np.arange(n_steps + 1, dtype=np.float64) * dt
+    # Times on the nodes' grid: a stamp carries whole nanoseconds, so t_k = k * dt_ns / 1e9
+    # (k * dt differs from it by one ulp at some k; the lockstep nodes see only the stamp).
+    dt_ns = round(dt * 1e9)
+    t: Array = np.arange(n_steps + 1, dtype=np.int64) * dt_ns / 1e9
     signals = {name: np.empty(n_steps + 1) for name in (*_SAMPLE_FIELDS, 'u_operator',
                                                        'u_valve')}
     est_rows: list[dict[str, float]] = []

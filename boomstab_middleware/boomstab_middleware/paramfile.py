@@ -19,7 +19,9 @@ from __future__ import annotations
 import dataclasses
 import fnmatch
 import math
+import os
 import re
+import sys
 import types
 import typing
 from pathlib import Path
@@ -33,6 +35,7 @@ __all__ = [
     'load_dataclass',
     'load_ros_parameters',
     'read_yaml',
+    'shipped_config_path',
 ]
 
 T = TypeVar('T')
@@ -278,3 +281,32 @@ def load_dataclass(
     """Load a node's parameter dataclass from a ROS 2 parameter file."""
     return dataclass_from_parameters(
         cls, load_ros_parameters(path, node_name, namespace=namespace), path=path)
+
+
+def shipped_config_path(package: str, *parts: str, source_package_dir: str | Path) -> Path:
+    """A file a package ships in its ``config/`` folder, wherever the package runs from.
+
+    Looked for, in order: the source tree (``<source_package_dir>/config``, an editable or
+    in-place run), every ``$AMENT_PREFIX_PATH`` entry's ``share/<package>/config`` (a sourced
+    ROS 2 or colcon install space, as ament_index finds it), and ``<sys.prefix>/share``
+    (a pip install).
+
+    Args:
+        package: The ROS package name, e.g. ``boomstab_sim``.
+        *parts: Path below ``config/``, e.g. ``'scenarios', 'paper.yaml'``.
+        source_package_dir: The package's folder in the source tree (the one holding
+            ``package.xml``).
+
+    Raises:
+        ConfigError: The file is in none of those places (they are listed).
+    """
+    candidates = [Path(source_package_dir).joinpath('config', *parts)]
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if prefix:
+            candidates.append(Path(prefix).joinpath('share', package, 'config', *parts))
+    candidates.append(Path(sys.prefix).joinpath('share', package, 'config', *parts))
+    for candidate in candidates:
+        if candidate.exists():
+            return candidate
+    raise ConfigError(candidates[0], None, 'shipped file not found here nor in '
+                      + ', '.join(str(c) for c in candidates[1:]))

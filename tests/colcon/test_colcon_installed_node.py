@@ -22,8 +22,6 @@ import uuid
 from pathlib import Path
 from typing import Any
 
-import pytest
-
 from boomstab_controller.core import Controller, load_controller_params
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -118,12 +116,6 @@ command:
 """
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'plant_node and estimator_node find their shipped config/*.yaml in an install space only '
-    'through ament_index_python (ROS 2): boomstab_sim.core.params.config_path and '
-    'boomstab_estimator.core.params.default_estimator_param_path fall back to '
-    '<site-packages>/config here; they should also try $AMENT_PREFIX_PATH/share/<pkg> '
-    '(as boomstab_bringup.bringup.config_path does)'))
 def test_installed_bringup_runs_a_short_scenario(
     workspace_build: Any, installed: Any, tmp_path: Path,
 ) -> None:

@@ -20,12 +20,11 @@ validated again.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Final
 
-from boomstab_middleware.paramfile import ConfigError, load_dataclass
+from boomstab_middleware.paramfile import load_dataclass, shipped_config_path
 
 __all__ = [
     'CONTROLLER_MODES',
@@ -109,20 +108,13 @@ class ControllerParams:
 
 
 def default_params_path() -> Path:
-    """The shipped ``controller_node.yaml``: in the source tree, else in the ament share dir.
+    """The shipped ``controller_node.yaml``: source tree, ament install space or pip share.
 
     Raises:
-        ConfigError: Neither location has the file.
+        ConfigError: None of those places has the file.
     """
-    here = Path(__file__).resolve()
-    candidates = [here.parents[2] / 'config' / f'{NODE_NAME}.yaml',
-                  Path(sys.prefix) / 'share' / _PACKAGE / 'config' / f'{NODE_NAME}.yaml']
-    if len(here.parents) > 5:
-        candidates.append(here.parents[5] / 'share' / _PACKAGE / 'config' / f'{NODE_NAME}.yaml')
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate
-    raise ConfigError(candidates[0], None, 'shipped controller parameter file not found')
+    return shipped_config_path(_PACKAGE, f'{NODE_NAME}.yaml',
+                               source_package_dir=Path(__file__).resolve().parents[2])
 
 
 def load_controller_params(path: str | Path | None = None) -> ControllerParams:

@@ -16,7 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from boomstab_middleware.paramfile import dataclass_from_parameters, load_ros_parameters
+from boomstab_middleware.paramfile import (
+    dataclass_from_parameters,
+    load_ros_parameters,
+    shipped_config_path,
+)
 
 __all__ = [
     'NODE_NAME',
@@ -191,17 +195,8 @@ _MAY_BE_ZERO = frozenset({
 
 def default_estimator_param_path() -> Path:
     """The shipped ``boomstab_estimator/config/estimator_node.yaml`` (source tree or share)."""
-    candidate = Path(__file__).resolve().parents[2] / 'config' / 'estimator_node.yaml'
-    if candidate.exists():
-        return candidate
-    try:
-        from ament_index_python.packages import (  # type: ignore[import-not-found] # noqa: PLC0415
-            get_package_share_directory,
-        )
-    except ImportError:
-        return candidate
-    return (Path(get_package_share_directory('boomstab_estimator')) / 'config'
-            / 'estimator_node.yaml')
+    return shipped_config_path('boomstab_estimator', 'estimator_node.yaml',
+                               source_package_dir=Path(__file__).resolve().parents[2])
 
 
 def load_estimator_params(

@@ -21,7 +21,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from boomstab_middleware.paramfile import dataclass_from_parameters, load_ros_parameters
+from boomstab_middleware.paramfile import (
+    dataclass_from_parameters,
+    load_ros_parameters,
+    shipped_config_path,
+)
 from boomstab_sim.core import model as m
 
 __all__ = [
@@ -165,17 +169,9 @@ class NoiseParams:
 
 
 def config_path(*parts: str) -> Path:
-    """A path below ``boomstab_sim/config`` (source tree, else the installed share folder)."""
-    candidate = Path(__file__).resolve().parents[2].joinpath('config', *parts)
-    if candidate.exists():
-        return candidate
-    try:
-        from ament_index_python.packages import (  # type: ignore[import-not-found]  # noqa: PLC0415
-            get_package_share_directory,
-        )
-    except ImportError:
-        return candidate
-    return Path(get_package_share_directory('boomstab_sim')).joinpath('config', *parts)
+    """A path below ``boomstab_sim/config`` (source tree, ament install space or pip share)."""
+    return shipped_config_path('boomstab_sim', *parts,
+                               source_package_dir=Path(__file__).resolve().parents[2])
 
 
 def default_plant_param_path() -> Path:
