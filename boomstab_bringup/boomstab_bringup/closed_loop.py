@@ -22,7 +22,7 @@ import numpy.typing as npt
 from boomstab_sim.core.metrics import EventMetric, command_events, event_metrics
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.plant import Plant, PlantSample
-from boomstab_sim.core.scenario import Scenario
+from boomstab_sim.core.scenario import Scenario, control_times
 
 __all__ = [
     'ControllerLike', 'EstimatorLike', 'RunRecord', 'run_closed_loop', 'run_event_metrics',
@@ -117,10 +117,7 @@ def run_closed_loop(
     plant = Plant(params, mass_scale=scenario.mass_scale, noise=scenario.noise,
                   seed=scenario.seed)
     n_steps = round(scenario.duration_s / dt)
-    # Times on the nodes' grid: a stamp carries whole nanoseconds, so t_k = k * dt_ns / 1e9
-    # (k * dt differs from it by one ulp at some k; the lockstep nodes see only the stamp).
-    dt_ns = round(dt * 1e9)
-    t: Array = np.arange(n_steps + 1, dtype=np.int64) * dt_ns / 1e9
+    t: Array = control_times(scenario.duration_s, dt)  # the lockstep stamps' grid
     signals = {name: np.empty(n_steps + 1) for name in (*_SAMPLE_FIELDS, 'u_operator',
                                                        'u_valve')}
     est_rows: list[dict[str, float]] = []

@@ -25,7 +25,7 @@ from boomstab_sim.core.linearize import dominant_pole_pair, linearize
 from boomstab_sim.core.metrics import EventMetric, command_events, event_metrics
 from boomstab_sim.core.params import PlantParams, pack_params
 from boomstab_sim.core.plant import initial_state
-from boomstab_sim.core.scenario import Scenario
+from boomstab_sim.core.scenario import Scenario, control_times
 
 __all__ = [
     'PAPER_NO_CONTROL',
@@ -174,8 +174,7 @@ def run_open_loop(params: PlantParams, scenario: Scenario, *, dt: float = 1e-3
         initial_state(params, mass_scale=scenario.mass_scale), array, times, values, dt=dt,
         n_steps=n_steps, substeps=params.integrator_substeps,
         jacobian_interval=params.integrator_jacobian_interval)
-    t: Array = np.arange(n_steps + 1, dtype=np.float64) * dt
-    return t, states, commands
+    return control_times(scenario.duration_s, dt), states, commands
 
 
 def evaluate(params: PlantParams, *, scenario: Scenario | None = None,

@@ -19,12 +19,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
+
 from boomstab_middleware.paramfile import ConfigError, dataclass_from_parameters, read_yaml
 from boomstab_sim.core.params import NoiseParams, PlantParams, config_path
 
 __all__ = [
     'CommandStep',
     'Scenario',
+    'control_times',
     'load_scenario',
     'paper_scenario_path',
     'scenario_dir',
@@ -96,6 +100,17 @@ class Scenario:
             return base
         return dataclass_from_parameters(
             PlantParams, self.plant_overrides, path=self.source, base=base)
+
+
+def control_times(duration_s: float, dt: float) -> npt.NDArray[np.float64]:
+    """The control instants t_k (s) of a run: ``k * dt`` on a whole-nanosecond grid.
+
+    A ROS stamp carries whole nanoseconds, so the lockstep nodes see t_k = k dt_ns / 1e9;
+    the in-process runs use the same instants (``k * dt`` differs by one ulp at some k).
+    """
+    dt_ns = round(dt * 1e9)
+    n_steps = round(duration_s / dt)
+    return np.arange(n_steps + 1, dtype=np.int64) * dt_ns / 1e9
 
 
 def scenario_dir() -> Path:
