@@ -4,7 +4,8 @@
 # parameter file boomstab_sim/config/plant_node.yaml ("calibration: plant_node.yaml" below);
 # the estimator never imports the plant's code. The four normalisation ranges at the end are
 # written by `boomstab ranges --out FILE` (see docs/estimator.md).
-estimator_node:
+# Key /**/estimator_node: any namespace (rcl reads a bare estimator_node: as /estimator_node).
+/**/estimator_node:
   ros__parameters:
     # --- cylinder geometry (seed Table 2, Eqs. 30-31)
     bore_diameter_m: 0.050            # m, D1 = 50 mm, seed Table 2 (A1 = 1.963e-3 m^2)

@@ -3,7 +3,8 @@
 # (differences). "calibration in [a, b]" = fitted by `boomstab calibrate` (log-scaled
 # bounds [a, b]) to the seed's Tables 5-6, no-control rows; docs/plant.md has the fit, its
 # residuals and how it was reached. Long comments are kept on one line for the calibrator.
-plant_node:
+# Key /**/plant_node: any namespace (as rcl matches keys, a bare plant_node: is /plant_node only).
+/**/plant_node:
   ros__parameters:
     # --- supply: pump, relief, tank (seed Figure 1 items 2-4, Table 2)
     pump_flow_m3s: 4.5e-4  # m^3/s, 27 l/min, seed Table 2

@@ -91,7 +91,7 @@ def render_ranges_file(ranges: NormalisationRanges, *, provenance: Sequence[str]
     lines += [f'# {line}' for line in provenance]
     lines += [
         '# Overlay on boomstab_estimator/config/estimator_node.yaml (only these keys).',
-        f'{NODE_NAME}:',
+        f'/**/{NODE_NAME}:',
         '  ros__parameters:',
         f'    x_error_min_m: {ranges.x_error_min_m!r}        # m, min of x_error x margin',
         f'    x_error_max_m: {ranges.x_error_max_m!r}        # m, max of x_error x margin',
