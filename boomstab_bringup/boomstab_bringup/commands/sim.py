@@ -12,8 +12,8 @@ from typing import Any
 from boomstab_bringup.closed_loop import run_closed_loop, summary_metrics, write_metrics
 from boomstab_bringup.plots import plot_run
 from boomstab_sim.core.calibration import PAPER_NO_CONTROL
-from boomstab_sim.core.params import load_plant_params
-from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
+from boomstab_sim.core.params import PlantParams, load_plant_params
+from boomstab_sim.core.scenario import Scenario, load_scenario, paper_scenario_path
 
 NAME = 'sim'
 HELP = 'run a scenario in one process (no middleware); write metrics.json and plots'
@@ -37,8 +37,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG plots')
 
 
-def build_controller(mode: str) -> tuple[Any, Any]:
-    """Estimator and controller cores for ``mode`` ('pd' or 'fuzzy_pd').
+def build_controller(
+    mode: str, scenario: Scenario, plant_params: PlantParams,
+) -> tuple[Any, Any, Scenario]:
+    """Estimator and controller cores for ``mode`` ('pd' or 'fuzzy_pd'), and the scenario.
+
+    The scenario comes back on the valve sized for the controller's command headroom
+    (:mod:`boomstab_bringup.sizing`), and the estimator is told that valve.
 
     Raises:
         RuntimeError: The estimator or controller package (or its API) is missing.
@@ -46,16 +51,24 @@ def build_controller(mode: str) -> tuple[Any, Any]:
     try:
         estimator_core = importlib.import_module('boomstab_estimator.core')
         controller_core = importlib.import_module('boomstab_controller.core')
-        estimator = estimator_core.Estimator(estimator_core.load_estimator_params())
+        estimator_params = estimator_core.load_estimator_params()
         controller_params = controller_core.load_controller_params()
         controller_params = dataclasses.replace(controller_params, mode=mode)
-        controller = controller_core.Controller(controller_params)
     except (ImportError, AttributeError) as exc:
         raise RuntimeError(
             f"--controller {mode} needs the boomstab_estimator and boomstab_controller cores "
             f'(Estimator, Controller, load_*_params), which are not available here: {exc}'
         ) from exc
-    return estimator, controller
+    from boomstab_bringup.sizing import sized_for_headroom  # noqa: PLC0415 - needs the cores
+
+    plant_changes, estimator_changes = sized_for_headroom(
+        controller_params.command_headroom, plant=scenario.plant_params(plant_params),
+        estimator=estimator_params)
+    sized = dataclasses.replace(
+        scenario, plant_overrides={**scenario.plant_overrides, **plant_changes})
+    estimator = estimator_core.Estimator(dataclasses.replace(estimator_params,
+                                                             **estimator_changes))
+    return estimator, controller_core.Controller(controller_params), sized
 
 
 def table6_text(metrics: dict[str, Any]) -> str:
@@ -98,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
     estimator = controller = None
     if args.controller != 'off':
         try:
-            estimator, controller = build_controller(args.controller)
+            estimator, controller, scenario = build_controller(
+                args.controller, scenario, plant_params)
         except RuntimeError as exc:
             print(f'boomstab sim: error: {exc}', file=sys.stderr)
             return 1
