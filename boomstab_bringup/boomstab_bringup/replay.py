@@ -396,7 +396,9 @@ def replay_bag(
     except BagReadError as exc:
         raise ReplayError(str(exc)) from exc
     resolved = _resolve(contents, topic_map, bag)
-    estimator = Estimator(load_estimator_params(estimator_params))
+    from boomstab_bringup.sizing import estimator_for_shipped_headroom  # noqa: PLC0415
+
+    estimator = Estimator(estimator_for_shipped_headroom(load_estimator_params(estimator_params)))
     out_bag = _prepare_out(out_dir)
     result = ReplayResult(out_bag=out_bag)
     if 'u_operator' not in resolved:

@@ -10,12 +10,13 @@ their ``off`` run is the calibrated conventional machine, as in ``boomstab compa
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from boomstab_estimator.core import EstimatorParams
 from boomstab_sim.core.params import PlantParams
 
-__all__ = ['sized_for_headroom']
+__all__ = ['estimator_for_shipped_headroom', 'sized_for_headroom']
 
 
 def sized_for_headroom(
@@ -43,3 +44,18 @@ def sized_for_headroom(
     estimator_changes = {'valve_max_flow_m3s': estimator.valve_max_flow_m3s / headroom,
                          'operator_to_valve_gain': headroom}
     return plant_changes, estimator_changes
+
+
+def estimator_for_shipped_headroom(estimator: EstimatorParams) -> EstimatorParams:
+    """``estimator`` told the shipped controller's headroom and valve, as the bringup runs it.
+
+    An estimator file that already sets ``operator_to_valve_gain`` is taken as it is.
+    """
+    if estimator.operator_to_valve_gain != 1.0:
+        return estimator
+    from boomstab_controller.core import load_controller_params  # noqa: PLC0415
+    from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415
+
+    _, changes = sized_for_headroom(load_controller_params().command_headroom,
+                                    plant=load_plant_params(), estimator=estimator)
+    return dataclasses.replace(estimator, **changes)

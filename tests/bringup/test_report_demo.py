@@ -26,7 +26,9 @@ FIGURES = ['fig15_pressure.png', 'fig16_velocity.png', 'fig17_kp.png', 'fig18_kd
 def synthetic_run(out: Path, controller: str, duration_s: float) -> Path:
     """A run folder as the bringup leaves it (bag/, metrics.json), from the in-process loop."""
     scenario = dataclasses.replace(load_scenario(paper_scenario_path()), duration_s=duration_s)
-    estimator, control = build_controller('fuzzy_pd') if controller != 'off' else (None, None)
+    estimator = control = None
+    if controller != 'off':
+        estimator, control, scenario = build_controller('fuzzy_pd', scenario, load_plant_params())
     record = run_closed_loop(scenario, plant_params=load_plant_params(), estimator=estimator,
                              controller=control)
     write_run_bag(record, out / 'bag')
