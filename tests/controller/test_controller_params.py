@@ -22,9 +22,14 @@ def test_defaults_are_valid_and_documented() -> None:
     assert params.command_headroom == 1.0
 
 
-def test_shipped_file_equals_the_defaults() -> None:
-    assert load_controller_params() == ControllerParams()
+def test_shipped_file_loads_and_is_the_tuned_operating_point() -> None:
+    # The code defaults are the untuned starting point (no headroom, prototype gains); the
+    # shipped file is what `boomstab tune` chose, so the two differ on purpose.
+    shipped = load_controller_params()
     assert default_params_path().name == 'controller_node.yaml'
+    assert isinstance(shipped, ControllerParams)
+    assert 0.0 < shipped.command_headroom <= 1.0
+    assert shipped.kd_max <= 0.0 and shipped.kp_max <= 0.0  # negative gains: docs/tuning.md
 
 
 def test_every_shipped_value_has_unit_and_source_comment() -> None:
