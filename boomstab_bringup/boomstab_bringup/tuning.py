@@ -105,9 +105,11 @@ PAPER_REDUCTIONS: Final = {
 #: Largest allowed |final position (controlled) - final position (off)|, m (issue 4).
 FINAL_SHIFT_LIMIT_M: Final = 5e-3
 
-# Objective weights (reasoning: the shortfall against the paper's reductions matters most,
-# a missed limit outweighs any reduction).
-_W_SHORTFALL: Final = 2.0  # per % of mean shortfall against the paper's reduction
+# Objective weights (reasoning: meeting each of the paper's reductions matters more than
+# exceeding another one, so the shortfall weighs 10x the reward; a missed limit outweighs any
+# reduction).
+_W_REWARD: Final = 0.5  # per % of mean (capped) reduction
+_W_SHORTFALL: Final = 5.0  # per % of mean shortfall against the paper's reduction
 _W_SHIFT: Final = 20.0  # per mm beyond FINAL_SHIFT_LIMIT_M
 _W_SATURATION: Final = 200.0  # per unit fraction of controlled samples with |demand| > 1
 _REDUCTION_CAP: Final = 90.0  # % (reasoning: a reduction beyond this is not rewarded further)
@@ -354,7 +356,7 @@ def objective(off: Mapping[str, Any], run: Mapping[str, Any],
               *, targets: Mapping[str, tuple[float, float]] | None = None) -> float:
     """Cost of a run against ``off`` on the same valve (lower is better).
 
-    ``-mean(capped reductions) + 2 mean(shortfall against the paper's reductions)
+    ``-0.5 mean(capped reductions) + 5 mean(shortfall against the paper's reductions)
     + 20 per mm of final shift beyond 5 mm + 200 x fraction of samples whose unclipped valve
     demand leaves [-1, 1]``; the reductions are those of overshoot and settling at the events
     named in ``targets`` (default: the paper's four, with the paper's reductions).
@@ -367,7 +369,7 @@ def objective(off: Mapping[str, Any], run: Mapping[str, Any],
         got_os, got_ts = (max(v, _REDUCTION_FLOOR) for v in red.get(name, (-100.0, -100.0)))
         gains += [min(got_os, _REDUCTION_CAP), min(got_ts, _REDUCTION_CAP)]
         shortfall += [max(0.0, target_os - got_os), max(0.0, target_ts - got_ts)]
-    cost = -float(np.mean(gains)) + _W_SHORTFALL * float(np.mean(shortfall))
+    cost = -_W_REWARD * float(np.mean(gains)) + _W_SHORTFALL * float(np.mean(shortfall))
     cost += _W_SHIFT * max(0.0, (final_shift_m(off, run) - FINAL_SHIFT_LIMIT_M) * 1e3)
     cost += _W_SATURATION * float(run.get('saturated_fraction', 0.0))
     if float(run['max_abs_valve_command']) > 1.0:
@@ -734,7 +736,8 @@ def render_controller_file(best: Mapping[str, Evaluation], *, provenance: Iterab
              '# Written by `boomstab tune` (boomstab_bringup/tuning.py, docs/tuning.md):']
     lines += [f'#   {line}' for line in provenance]
     lines += [
-        'controller_node:',
+        '# Key /**/controller_node: any namespace (rcl reads a bare key as the root one).',
+        '/**/controller_node:',
         '  ros__parameters:',
         f'    mode: {shipped_mode}  # - ; off | pd | fuzzy_pd. Source: seed Section 5 '
         '(fuzzy gain-scheduled PD)',
@@ -771,7 +774,7 @@ def render_estimator_overlay(evaluation: Evaluation, *, provenance: Iterable[str
     knobs = evaluation.knobs
     lines = ['# Estimator values found by `boomstab tune` (overlay on estimator_node.yaml).']
     lines += [f'#   {line}' for line in provenance]
-    lines += ['estimator_node:', '  ros__parameters:',
+    lines += ['/**/estimator_node:', '  ros__parameters:',
               f'    highpass_cutoff_rad_s: {_fmt(knobs.highpass_cutoff_rad_s)}  # rad/s, '
               f'boomstab tune --mode {knobs.mode}']
     if evaluation.ranges is not None:

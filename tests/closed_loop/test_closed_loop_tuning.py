@@ -83,7 +83,7 @@ def test_objective_rewards_reductions_and_penalises_limits() -> None:
     same = objective(off, off)
     better = objective(off, _summary([30, 20, 40, 10], [0.2, 0.3, 0.3, 0.3]))
     assert better < same
-    assert same == pytest.approx(2.0 * np.mean([t for v in PAPER_REDUCTIONS.values()
+    assert same == pytest.approx(5.0 * np.mean([t for v in PAPER_REDUCTIONS.values()
                                                 for t in v]))
     shifted = objective(off, _summary([30, 20, 40, 10], [0.2, 0.3, 0.3, 0.3],
                                       final=0.1 + FINAL_SHIFT_LIMIT_M + 2e-3))

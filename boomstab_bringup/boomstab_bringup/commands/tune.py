@@ -70,9 +70,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'ones (default 0.125)')
     parser.add_argument('--quick', action='store_true',
                         help='a tiny grid and one refinement pass (for tests and smoke runs)')
-    parser.add_argument('--start', type=Path, default=None,
+    parser.add_argument('--start', type=Path, action='append', default=[],
                         help="a previous run's OUT/best.json: its best points are evaluated "
-                             'first and may start the refinement (warm start)')
+                             'first and may start the refinement (warm start); repeatable')
     parser.add_argument('--keep-estimator', action='store_true',
                         help="do not search the estimator's high-pass and range scale (keep "
                              'the estimator file as it is)')
@@ -164,13 +164,13 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     starts: dict[str, list[dict[str, float]]] = {}
-    if args.start is not None:
+    for start_path in args.start:
         try:
-            previous = json.loads(args.start.read_text(encoding='utf-8'))
-            starts = {mode: [SearchSpace.point_of(Knobs(**knobs))]
-                      for mode, knobs in previous.items()}
+            previous = json.loads(start_path.read_text(encoding='utf-8'))
+            for mode, knobs in previous.items():
+                starts.setdefault(mode, []).append(SearchSpace.point_of(Knobs(**knobs)))
         except (OSError, ValueError, TypeError) as exc:
-            print(f'boomstab tune: error: --start {args.start}: {exc}', file=sys.stderr)
+            print(f'boomstab tune: error: --start {start_path}: {exc}', file=sys.stderr)
             return 2
     args.out.mkdir(parents=True, exist_ok=True)
     if args.authority:
@@ -198,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
                                                 ('--refine-only', args.refine_only),
                                                 ('--keep-estimator', args.keep_estimator))
                     if on)
-    start = f' --start {args.start}' if args.start is not None else ''
+    start = ''.join(f' --start {path}' for path in args.start)
     provenance = [f'{stamp}: boomstab tune --mode {args.mode} --budget-s {args.budget_s:g}'
                   f'{flags}{start} on {scenario_path.name}',
                   f'plant parameters: {args.plant_params or "shipped plant_node.yaml"}',
