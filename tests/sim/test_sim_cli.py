@@ -82,6 +82,10 @@ def test_poles_prints_table5_layout(capsys: pytest.CaptureFixture[str]) -> None:
     assert '-5.36' in printed
     model_line = next(line for line in printed.splitlines() if line.startswith('model'))
     assert 'i' in model_line
+    with_control = next(line for line in printed.splitlines()
+                        if line.startswith('model, with control (fuzzy_pd)'))
+    damping = float(with_control.split()[-1])
+    assert damping > 0.0650  # the controller adds damping to the boom mode (Table 5's claim)
 
 
 def test_calibrate_evaluate_only_prints_residuals(capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,4 +1,4 @@
-"""``boomstab poles``: dominant poles of the linearised uncontrolled plant (Table 5 layout)."""
+"""``boomstab poles``: dominant poles of the linearised system, without and with control."""
 
 from __future__ import annotations
 
@@ -22,6 +22,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--plant-params', type=Path, default=None,
                         help='plant parameter file (default: the shipped plant_node.yaml)')
     parser.add_argument('--all', action='store_true', help='list every pole')
+    parser.add_argument('--controller', choices=('none', 'pd', 'fuzzy_pd'), default='fuzzy_pd',
+                        help="also the closed loop (plant + estimator + this controller, gains "
+                             "frozen at the operating point) beside 'off', as Table 5's two "
+                             "columns; 'none': the plant alone (default fuzzy_pd)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -51,4 +55,15 @@ def run(args: argparse.Namespace) -> int:
                 print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  (integrator)')
                 continue
             print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  wn {wn:10.1f}  zeta {zeta:7.4f}')
+    if args.controller != 'none':
+        from boomstab_bringup.closed_loop_poles import (  # noqa: PLC0415 - needs all cores
+            pole_table_text,
+            table5_poles,
+        )
+        from boomstab_bringup.tuning import LoopSetup  # noqa: PLC0415
+
+        setup = LoopSetup.load(args.scenario, plant_params_path=args.plant_params)
+        poles = table5_poles(setup, modes=('off', args.controller))
+        print()
+        print(pole_table_text(poles['off'], poles[args.controller]))
     return 0
