@@ -6,7 +6,8 @@ PACKAGES := boomstab_middleware boomstab_sim boomstab_estimator boomstab_control
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
-.PHONY: venv ros-venv test lint typecheck pytest demo bench clean
+PHONY_ROS := ros-venv test-ros
+.PHONY: venv $(PHONY_ROS) test lint typecheck pytest demo bench clean
 
 venv: $(STAMP)
 
@@ -47,8 +48,14 @@ typecheck: $(STAMP)
 	    boomstab_estimator/boomstab_estimator boomstab_controller/boomstab_controller \
 	    boomstab_bringup/boomstab_bringup
 
-pytest: $(STAMP) $(ROS_STAMP)
+pytest: $(STAMP)
 	$(ROS_ENV) $(BIN)/python -m pytest
+
+# The rclpy and real-ROS tests (tests/*/test_*_rclpy.py, test_middleware_ros.py) with .venv-ros;
+# plain `make test` runs them too once `make ros-venv` has built it, and skips them otherwise.
+test-ros: $(STAMP) $(ROS_STAMP)
+	$(ROS_ENV) $(BIN)/python -m pytest tests/middleware/test_middleware_ros.py \
+	    tests/nodes/test_nodes_rclpy.py tests/bringup/test_bringup_rclpy.py
 
 test: lint typecheck pytest
 

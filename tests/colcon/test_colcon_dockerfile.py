@@ -175,8 +175,9 @@ def test_compose_runs_the_three_nodes_on_one_domain(workspace_build: Any) -> Non
         params = Path(command[command.index('--params-file') + 1])
         installed = install / params.relative_to('/ws/install')
         assert installed.is_file(), f'{name}: {params} is not installed by colcon build'
-        node_name = executable
-        assert node_name in yaml.safe_load(installed.read_text(encoding='utf-8'))
+        # The file must apply to the node in /boom as rcl matches keys (a bare key would not).
+        keys = set(yaml.safe_load(installed.read_text(encoding='utf-8')))
+        assert keys & {f'/**/{executable}', f'/boom/{executable}', '/**'}, keys
 
 
 def test_default_command_runs_the_bringup_on_rclpy(dockerfile: Any, workspace_build: Any) -> None:

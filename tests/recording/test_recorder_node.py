@@ -106,7 +106,7 @@ class Run:
         self.bag = tmp_path / 'bag'
         params = tmp_path / 'recorder.yaml'
         params.write_text(yaml.safe_dump(
-            {'recorder_node': {'ros__parameters': {'topics': TOPICS}}}))
+            {'/**/recorder_node': {'ros__parameters': {'topics': TOPICS}}}))
         self.env = dict(os.environ, BOOMSTAB_MIDDLEWARE='dds', PYTHONUNBUFFERED='1',
                         ROS_DOMAIN_ID=str(_domains.randint(1, 230)))
         ros_args = ['--ros-args', '-r', '__ns:=/boom']
