@@ -114,7 +114,9 @@ def test_stopped_estimator_makes_the_controller_fall_back(fault_run: FaultRun) -
 
 def test_killed_controller_step_timeouts_are_counted(fault_run: FaultRun) -> None:
     answered = len(fault_run.observed['valve/command'])
-    assert KILL_CONTROLLER_AT - 5 <= answered < N_STEPS - 20  # the controller really stopped
+    # The controller really stopped: the kill lands while the loop runs on (about 40 steps
+    # later on an idle 2-core machine, at 500 steps/s), and at least 5 steps go unanswered.
+    assert KILL_CONTROLLER_AT - 5 <= answered < N_STEPS - 5
     final = fault_run.diagnostics['plant_node'][-1]
     # Every step without a valve command was one timeout, and counted (plus any command that
     # came after its step had already timed out, counted as late).
