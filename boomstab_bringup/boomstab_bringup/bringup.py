@@ -502,16 +502,9 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ros2 run boomstab_bringup bringup``."""
-    from boomstab_middleware.paramfile import ConfigError  # noqa: PLC0415
+    from boomstab_bringup.cli import standalone_main  # noqa: PLC0415 (cli imports commands)
 
-    parser = argparse.ArgumentParser(prog='bringup', description=__doc__.split('\n')[0])
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except ConfigError as exc:
-        print(f'bringup: error: {exc}', file=sys.stderr)
-        return 2
+    return standalone_main('bringup', __doc__.split('\n')[0], add_arguments, run, argv)
 
 
 if __name__ == '__main__':

@@ -506,14 +506,9 @@ def _print_summary(result: ReplayResult) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``replay`` executable (``ros2 run boomstab_bringup replay``)."""
-    parser = argparse.ArgumentParser(prog='replay', description=__doc__.split('\n')[0])
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except ConfigError as exc:
-        print(f'replay: error: {exc}', file=sys.stderr)
-        return 2
+    from boomstab_bringup.cli import standalone_main  # noqa: PLC0415 (cli imports commands)
+
+    return standalone_main('replay', __doc__.split('\n')[0], add_arguments, run, argv)
 
 
 if __name__ == '__main__':
