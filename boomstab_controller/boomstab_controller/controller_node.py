@@ -27,7 +27,8 @@ to the conventional command at the step the inputs become unusable (WARN on ``/d
 for a missing or stale estimate, ERROR for a failed sensor test) and blends control back in.
 With ``scenario_file`` set, that scenario's middleware faults on ``estimate``
 (:mod:`boomstab_sim.core.faults`) are applied to the estimates as they arrive, by their stamps,
-so a faulty lockstep run is as deterministic as a healthy one.
+and its dropouts and its kill of ``estimator_node`` tell the node which steps no estimate will
+come for, so a faulty lockstep run is as deterministic as a healthy one.
 
 No maths here: the core (:class:`boomstab_controller.core.Controller`) does it all.
 """
@@ -161,7 +162,7 @@ class ControllerNode:
             resume_after_s=self.options.resume_after_s,
             resume_blend_s=self.options.resume_blend_s))
         self.message_faults: Any = None
-        self._dropouts: Any = None  # the scenario's DropoutSchedule (injected sensor dropouts)
+        self._dropouts: Any = None  # the scenario's DropoutSchedule (dropouts, estimator kill)
         if self.options.scenario_file:
             from boomstab_sim.core.faults import (  # noqa: PLC0415 (fault runs only)
                 DropoutSchedule,
@@ -256,10 +257,12 @@ class ControllerNode:
         self._newest_operator = (stamp_ns, float(msg.command))
         if self.options.lockstep:
             self._add('operator', stamp_ns, msg)
-            dropped = () if self._dropouts is None else self._dropouts.at(stamp_ns // self._dt_ns)
-            if dropped:  # an injected dropout: no reading, hence no estimate, at this step
-                for name in (*dropped, 'estimate'):
-                    self._add(name, stamp_ns, None)
+            # An injected dropout (no reading, hence no estimate) or the estimator killed by the
+            # scenario: those inputs will not come for this step.
+            silenced = () if self._dropouts is None else self._dropouts.silenced(
+                stamp_ns // self._dt_ns)
+            for name in silenced:
+                self._add(name, stamp_ns, None)
         elif time.monotonic() - self._estimate_seen > self.options.estimate_timeout_s:
             self.counters['estimate_timeouts'] += 1
             self._answer(stamp_ns, float(msg.command))

@@ -6,7 +6,9 @@ One run (module fixture) of a 0.3 s scenario (extend 20-120 ms, retract 200-295 
 180-199), the estimator killed before step 240 and the controller before step 290 (both while
 the boom retracts, which it does from 200 to 295 ms). The test plays the bringup's part in the kill
 handshake: plant_node prints ``fault: kill <node> before step <k>`` and waits; the test kills
-the node and sends the plant SIGUSR1.
+the node and sends the plant SIGUSR1. The controller reads the same scenario, so it knows the
+estimator is gone from step 240 and answers those steps at once (no wall-clock timeout decides;
+its estimate_timeout_s keeps the node's default).
 
 Fixed expectations, no timing allowances: every valve command equals the in-process faulty
 chain (:mod:`boomstab_bringup.lab.faultloop`, the same cores and faults) exactly; the controller
@@ -99,7 +101,7 @@ def fault_run(module_launcher: NodeLauncher) -> FaultNodesRun:
     launcher.observer(out, '--recorder', '--track', 'plant')
     estimator = launcher.node('estimator_node', *DIAGNOSTICS)
     controller = launcher.node('controller_node', *DIAGNOSTICS, '-p',
-                               f'scenario_file:={scenario}', '-p', 'estimate_timeout_s:=0.1')
+                               f'scenario_file:={scenario}')
     plant = launcher.node('plant_node', '-p', f'scenario_file:={scenario}', '-p',
                           'recorder_window_steps:=100000', '-p', 'step_timeout_s:=0.6',
                           *DIAGNOSTICS)

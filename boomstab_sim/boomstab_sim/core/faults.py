@@ -222,24 +222,36 @@ def kill_steps(faults: Iterable[Fault], dt: float) -> dict[int, tuple[str, ...]]
 
 
 class DropoutSchedule:
-    """Which transducers (``extend``, ``retract``) a dropout silences at a step.
+    """Which inputs of the lockstep controller a scenario's faults silence at a step.
 
-    The lockstep controller uses it as it uses :meth:`MessageFaults.will_arrive`: at such a
-    step no estimate can come (the estimator misses a pressure), so the step is answered once
-    the rest of its inputs are in, without a wall-clock wait.
+    A dropout silences a transducer (``extend``, ``retract``) and with it the estimate of that
+    step (the estimator misses a pressure); a kill of ``estimator_node`` silences every estimate
+    from its step on. The lockstep controller uses it as it uses
+    :meth:`MessageFaults.will_arrive`: such a step is answered once the rest of its inputs are
+    in, at that exact step, without a wall-clock wait.
 
     Args:
-        faults: The scenario's faults (only dropouts are used).
+        faults: The scenario's faults (only dropouts and kills of the estimator are used).
         dt: Control period (s).
     """
 
     def __init__(self, faults: Iterable[Fault], dt: float) -> None:
+        faults = tuple(faults)
         self._spans = [(*f.steps(dt), f.target.rsplit('/', 1)[1])
                        for f in faults if f.kind == 'dropout']
+        kills = [f.steps(dt)[0] for f in faults
+                 if f.kind == 'kill' and f.target == 'estimator_node']
+        self._estimator_killed_at = min(kills) if kills else None
 
     def at(self, k: int) -> tuple[str, ...]:
         """The silenced transducers at step k (empty: none)."""
         return tuple(name for start, end, name in self._spans if start <= k < end)
+
+    def silenced(self, k: int) -> tuple[str, ...]:
+        """Every input with no message at step k: the silenced transducers and ``estimate``."""
+        dropped = self.at(k)
+        killed = self._estimator_killed_at is not None and k >= self._estimator_killed_at
+        return (*dropped, 'estimate') if dropped or killed else ()
 
 
 class SensorFaults:
