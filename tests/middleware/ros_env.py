@@ -16,16 +16,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from ci_env import in_ci  # type: ignore[import-not-found]
 
 __all__ = ['MSGS_PREFIX', 'ROS_PYTHON', 'in_ci', 'missing_reason', 'require_ros', 'ros_site']
 
 ROS_PYTHON = os.environ.get('BOOMSTAB_ROS_PYTHON', '')
 MSGS_PREFIX = os.environ.get('BOOMSTAB_ROS_MSGS_PREFIX', '')
-
-
-def in_ci() -> bool:
-    """True under ``CI=true`` (where a missing ROS environment is a failure)."""
-    return os.environ.get('CI', '').strip().lower() in ('true', '1', 'yes')
 
 
 @functools.cache

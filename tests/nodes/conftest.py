@@ -10,29 +10,10 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # nodes_support, inprocess_chain
 
-from nodes_support import NodeLauncher, random_domain_id  # type: ignore[import-not-found]
+from node_fixtures import launcher, module_launcher  # type: ignore[import-not-found]  # noqa: F401
+from nodes_support import random_domain_id  # type: ignore[import-not-found]
 
 from boomstab_middleware.dds_backend import DdsContext
-
-
-@pytest.fixture
-def launcher(tmp_path: Path) -> Iterator[NodeLauncher]:
-    """A launcher on a fresh random domain."""
-    nodes = NodeLauncher(random_domain_id(), tmp_path)
-    try:
-        yield nodes
-    finally:
-        nodes.close()
-
-
-@pytest.fixture(scope='module')
-def module_launcher(tmp_path_factory: pytest.TempPathFactory) -> Iterator[NodeLauncher]:
-    """A launcher for a module-scoped run (one fresh random domain)."""
-    nodes = NodeLauncher(random_domain_id(), tmp_path_factory.mktemp('nodes'))
-    try:
-        yield nodes
-    finally:
-        nodes.close()
 
 
 @pytest.fixture

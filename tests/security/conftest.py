@@ -1,4 +1,4 @@
-"""The security tests start node processes with the node tests' helpers."""
+"""The security tests start node processes with the node tests' helpers and fixtures."""
 
 from __future__ import annotations
 
@@ -6,19 +6,6 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'nodes'))  # nodes_support
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # netns
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # netns, netns_hosts
 
-from collections.abc import Iterator
-
-import pytest
-from nodes_support import NodeLauncher, random_domain_id  # type: ignore[import-not-found]
-
-
-@pytest.fixture
-def launcher(tmp_path: Path) -> Iterator[NodeLauncher]:
-    """A launcher on a fresh random domain."""
-    nodes = NodeLauncher(random_domain_id(), tmp_path)
-    try:
-        yield nodes
-    finally:
-        nodes.close()
+from node_fixtures import launcher  # type: ignore[import-not-found]  # noqa: F401

@@ -22,7 +22,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+from ci_env import cannot_run_here  # type: ignore[import-not-found]
 
 SECURITY_CONFIG = (
     '<CycloneDDS><Domain id="any"><Security><Authentication>'
@@ -56,9 +56,6 @@ def test_ros_venv_fast_dds_has_no_security_plugins() -> None:
     if prefix:
         candidates += sorted(Path(prefix).absolute().parents[1].glob('lib/libfastrtps.so.*'))
     if not candidates:
-        why = 'no ROS venv with Fast DDS here (make ros-venv builds one)'
-        if os.environ.get('CI', '').strip().lower() in ('true', '1', 'yes'):
-            pytest.fail(f'CI: {why}')  # as tests/middleware/ros_env.py: a failure under CI
-        pytest.skip(why)
+        cannot_run_here('no ROS venv with Fast DDS here (make ros-venv builds one)')
     data = candidates[0].read_bytes()
     assert not [name for name in PLUGIN_NAMES if name in data]

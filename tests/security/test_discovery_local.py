@@ -21,10 +21,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from netns import HERE, VethPair, unavailable  # type: ignore[import-not-found]
+from netns import HERE, VethPair  # type: ignore[import-not-found]
+from netns_hosts import NamespaceLauncher, veth_pair  # type: ignore[import-not-found]
 from nodes_support import (  # type: ignore[import-not-found]
-    NodeLauncher,
-    NodeProcess,
     random_domain_id,
 )
 
@@ -32,25 +31,9 @@ SCENARIO = {'name': 'local', 'duration_s': 0.2,
             'command': [{'t': 0.0, 'u': 0.0}, {'t': 0.05, 'u': 1.0}, {'t': 0.15, 'u': 0.0}]}
 
 
-class NamespaceLauncher(NodeLauncher):
-    """NodeLauncher whose processes run in one network namespace."""
-
-    def __init__(self, domain_id: int, workdir: Path, prefix: list[str]) -> None:
-        super().__init__(domain_id, workdir)
-        self.prefix = prefix
-
-    def _start(self, argv: list[str]) -> NodeProcess:
-        return super()._start([*self.prefix, *argv])
-
-
 @pytest.fixture
 def veth() -> Iterator[VethPair]:
-    why = unavailable()
-    if why:
-        if os.environ.get('CI') == 'true':
-            pytest.fail(f'network namespace test hosts unavailable under CI: {why}')
-        pytest.skip(why)
-    with VethPair(f'bsd{os.getpid() % 10000}') as pair:
+    with veth_pair(f'bsd{os.getpid() % 10000}') as pair:
         yield pair
 
 

@@ -22,10 +22,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from netns import VethPair, unavailable  # type: ignore[import-not-found]
+from netns import VethPair  # type: ignore[import-not-found]
+from netns_hosts import NamespaceLauncher, veth_pair  # type: ignore[import-not-found]
 from nodes_support import (  # type: ignore[import-not-found]
-    NodeLauncher,
-    NodeProcess,
     clock_count,
     random_domain_id,
     read_diagnostics,
@@ -40,33 +39,18 @@ SCENARIO = {'name': 'two_hosts', 'duration_s': 2.0,
 N_STEPS = 2001
 
 
-class NamespaceLauncher(NodeLauncher):
-    """NodeLauncher whose processes run in one network namespace, discovery over its link."""
-
-    def __init__(self, domain_id: int, workdir: Path, prefix: list[str]) -> None:
-        super().__init__(domain_id, workdir)
-        self.prefix = prefix
-        self.env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
-
-    def _start(self, argv: list[str]) -> NodeProcess:
-        return super()._start([*self.prefix, *argv])
-
-
 @pytest.fixture
 def veth() -> Iterator[VethPair]:
-    why = unavailable()
-    if why:
-        if os.environ.get('CI') == 'true':
-            pytest.fail(f'network namespace test hosts unavailable under CI: {why}')
-        pytest.skip(why)
-    with VethPair(f'bsl{os.getpid() % 10000}', subnet=214) as pair:
+    with veth_pair(f'bsl{os.getpid() % 10000}', subnet=214) as pair:
         yield pair
 
 
 def test_link_cut_holds_the_load_and_the_loop_resumes(veth: VethPair, tmp_path: Path) -> None:
     domain = random_domain_id()
-    plant_host = NamespaceLauncher(domain, tmp_path, veth.prefix('a'))
-    control_host = NamespaceLauncher(domain, tmp_path, veth.prefix('b'))
+    plant_host = NamespaceLauncher(domain, tmp_path, veth.prefix('a'),
+                                   discovery_range='SUBNET')
+    control_host = NamespaceLauncher(domain, tmp_path, veth.prefix('b'),
+                                     discovery_range='SUBNET')
     try:
         scenario = tmp_path / 'two_hosts.yaml'
         scenario.write_text(yaml.safe_dump(SCENARIO), encoding='utf-8')
