@@ -15,6 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
+from boomstab_bringup.commands.options import add_parameter_file_options, add_scenario_option
 from boomstab_bringup.lab.closed_loop import write_metrics
 from boomstab_bringup.lab.compare import (
     metrics_document,
@@ -35,19 +36,12 @@ HELP = ('run off, pd, fuzzy_pd and pressure_feedback on one scenario (report.md 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab compare``."""
-    parser.add_argument('--scenario', type=Path, default=None,
-                        help='scenario YAML (default: the paper profile, Figure 14)')
+    add_scenario_option(parser)
     parser.add_argument('--suite', choices=tuple(SUITES), default=None,
                         help='run every case of this shipped suite instead and write '
                              'DIR/suite.md (evaluation: the cases tuning never sees)')
     parser.add_argument('--out', type=Path, default=Path('out/compare'), help='output folder')
-    parser.add_argument('--plant-params', type=Path, default=None,
-                        help='plant parameter file (default: the shipped plant_node.yaml)')
-    parser.add_argument('--controller-params', type=Path, default=None,
-                        help='controller parameter file (default: the shipped '
-                             'controller_node.yaml)')
-    parser.add_argument('--estimator-params', type=Path, default=None,
-                        help='estimator parameter file (default: the shipped one)')
+    add_parameter_file_options(parser, 'plant', 'controller', 'estimator')
     parser.add_argument('--workers', type=int, default=1,
                         help='processes for the cases of a suite (default 1)')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')

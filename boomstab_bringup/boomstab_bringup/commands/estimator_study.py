@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from boomstab_bringup.commands.options import add_parameter_file_options
 from boomstab_bringup.lab.estimator_study import (
     TRANSDUCER_NOISE,
     accuracy_row,
@@ -63,10 +64,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab estimator-study``."""
     parser.add_argument('action', choices=('accuracy', 'sensitivity', 'drift'))
     parser.add_argument('--out', type=Path, required=True, help='output folder')
-    parser.add_argument('--estimator-params', type=Path, default=None,
-                        help='estimator parameter file (default: the shipped one)')
-    parser.add_argument('--plant-params', type=Path, default=None,
-                        help='plant parameter file (default: the shipped one)')
+    add_parameter_file_options(parser, 'estimator', 'plant')
     parser.add_argument('--noise-std-bar', type=float, default=None,
                         help='work-port noise std in bar (default 0.625: 0.25 %% of 250 bar)')
     parser.add_argument('--seed', type=int, default=5, help='noise / sequence seed (default 5)')

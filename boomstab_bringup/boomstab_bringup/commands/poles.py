@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from boomstab_bringup.commands.options import add_parameter_file_options
 from boomstab_sim.core.calibration import OPERATING_POINT_S, PAPER_POLE, run_open_loop
 from boomstab_sim.core.linearize import dominant_pole_pair, linearize, pole_table
 from boomstab_sim.core.params import load_plant_params, pack_params
@@ -19,8 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--scenario', type=Path, default=None,
                         help='scenario YAML (mass_scale and plant_overrides are used; '
                              'default: the paper profile)')
-    parser.add_argument('--plant-params', type=Path, default=None,
-                        help='plant parameter file (default: the shipped plant_node.yaml)')
+    add_parameter_file_options(parser, 'plant')
     parser.add_argument('--all', action='store_true', help='list every pole')
     parser.add_argument('--controller',
                         choices=('all', 'none', 'pd', 'fuzzy_pd', 'pressure_feedback'),

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from boomstab_bringup.commands.options import add_parameter_file_options
 from boomstab_bringup.lab.closed_loop import run_closed_loop
 from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
 from boomstab_estimator.core.param_text import rewrite_parameters
@@ -82,10 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'stroke would run out')
     parser.add_argument('--margin', type=float, default=1.1,
                         help='factor on the extremes (default 1.1)')
-    parser.add_argument('--plant-params', type=Path, default=None,
-                        help='plant parameter file (default: boomstab_sim/config/plant_node.yaml)')
-    parser.add_argument('--estimator-params', type=Path, default=None,
-                        help='estimator parameter file (default: the shipped one)')
+    add_parameter_file_options(parser, 'plant', 'estimator')
 
 
 def grid_scenarios(*, levels: Sequence[float], positions: Sequence[float],

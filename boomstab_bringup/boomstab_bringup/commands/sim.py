@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from boomstab_bringup.commands.options import add_parameter_file_options, add_scenario_option
 from boomstab_bringup.lab.closed_loop import run_closed_loop, summary_metrics, write_metrics
 from boomstab_bringup.lab.plots import plot_run
 from boomstab_sim.core.calibration import PAPER_NO_CONTROL
@@ -34,16 +35,12 @@ PAPER_PROPOSED = {'extend_start': (45.0, 0.23), 'extend_stop': (25.0, 0.51),
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab sim``."""
-    parser.add_argument('--scenario', type=Path, default=None,
-                        help='scenario YAML (default: the paper profile, Figure 14)')
+    add_scenario_option(parser)
     parser.add_argument('--controller', choices=CONTROLLERS, default='off',
                         help="'off' = valve command is the operator command; the others "
                              "need boomstab_controller and boomstab_estimator")
     parser.add_argument('--out', type=Path, default=Path('out/sim'), help='output folder')
-    parser.add_argument('--plant-params', type=Path, default=None,
-                        help='plant parameter file (default: boomstab_sim/config/plant_node.yaml)')
-    parser.add_argument('--estimator-params', type=Path, default=None,
-                        help='estimator parameter file (default: the shipped one)')
+    add_parameter_file_options(parser, 'plant', 'estimator')
     parser.add_argument('--noise-std-bar', type=float, default=None,
                         help='white work-port transducer noise, std in bar (default: the '
                              "scenario's own noise, if any)")

@@ -27,6 +27,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from boomstab_bringup.commands.options import add_parameter_file_options
 from boomstab_bringup.lab.experiments import (
     AUTHORITY_VARIANTS,
     Evaluation,
@@ -63,10 +64,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'tuned on)')
     parser.add_argument('--scenario', type=Path, default=None,
                         help='score this one scenario instead of the training suite')
-    parser.add_argument('--plant-params', type=Path, default=None,
-                        help='plant parameter file (default: the shipped plant_node.yaml)')
-    parser.add_argument('--estimator-params', type=Path, default=None,
-                        help='estimator parameter file (default: the shipped one)')
+    add_parameter_file_options(parser, 'plant', 'estimator')
     parser.add_argument('--controller-params', type=Path, default=None,
                         help='controller file for the values not searched (default: shipped)')
     parser.add_argument('--budget-s', type=float, default=300.0,
