@@ -202,30 +202,26 @@ def _local(chunks: Sequence[tuple[SweepJob, tuple[int, ...]]], workers: int
             raise
 
 
-def _dask(chunks: Sequence[tuple[SweepJob, tuple[int, ...]]], address: str
-          ) -> Iterator[list[dict[str, Any]]]:
+def _dask_client(address: str) -> Any:
     try:
         from distributed import Client  # noqa: PLC0415
-        from distributed import as_completed as dask_completed  # noqa: PLC0415
     except ImportError as exc:  # pragma: no cover - distributed is in requirements.txt
         raise RuntimeError('--scheduler needs the distributed package '
                            '(pip install distributed)') from exc
-    with Client(address, set_as_default=False) as client:
-        futures = client.map(run_chunk, list(chunks), pure=False)
-        try:
-            for future in dask_completed(futures):
-                yield future.result()
-        except BaseException:
-            client.cancel(futures)
-            raise
+    return Client(address, set_as_default=False)  # type: ignore[no-untyped-call]
 
 
-def dask_workers(address: str) -> int:
-    """How many worker threads the scheduler at ``address`` has (for the chunk size)."""
-    from distributed import Client  # noqa: PLC0415
+def _dask(client: Any, chunks: Sequence[tuple[SweepJob, tuple[int, ...]]]
+          ) -> Iterator[list[dict[str, Any]]]:
+    from distributed import as_completed as dask_completed  # noqa: PLC0415
 
-    with Client(address, set_as_default=False) as client:
-        return max(1, sum(client.nthreads().values()))
+    futures = client.map(run_chunk, list(chunks), pure=False)
+    try:
+        for future in dask_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]
+            yield future.result()
+    except BaseException:
+        client.cancel(futures)
+        raise
 
 
 def run_sweep(job: SweepJob, n_samples: int, *, workers: int | None = None,
@@ -245,15 +241,19 @@ def run_sweep(job: SweepJob, n_samples: int, *, workers: int | None = None,
     n_workers = workers if workers is not None else default_workers()
     if n_workers < 1:
         raise ValueError(f'workers: must be >= 1, got {n_workers}')
-    if scheduler is not None:
-        n_workers = dask_workers(scheduler)
-    chunks = [(job, chunk) for chunk in chunk_indices(n_samples, n_workers)]
-    results: Iterable[list[dict[str, Any]]] = (
-        _dask(chunks, scheduler) if scheduler is not None else _local(chunks, n_workers))
     rows: list[dict[str, Any]] = []
-    for part in results:
-        rows += part
-        if progress is not None:
-            progress.advance(len(part))
+
+    def collect(results: Iterable[list[dict[str, Any]]]) -> None:
+        for part in results:
+            rows.extend(part)
+            if progress is not None:
+                progress.advance(len(part))
+
+    if scheduler is not None:
+        with _dask_client(scheduler) as client:
+            n_workers = max(1, sum(client.nthreads().values()))
+            collect(_dask(client, [(job, c) for c in chunk_indices(n_samples, n_workers)]))
+    else:
+        collect(_local([(job, c) for c in chunk_indices(n_samples, n_workers)], n_workers))
     rows.sort(key=lambda row: int(row['sample']))
     return rows

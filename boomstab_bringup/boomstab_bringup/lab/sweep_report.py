@@ -234,7 +234,8 @@ def plot_sweep(rows: Sequence[Mapping[str, Any]], summary: Mapping[str, Any], ou
     fig, ax = plt.subplots(figsize=(9, 4.5))
     colors = {'fuzzy_pd': 'tab:red', 'pd': 'tab:green', 'pressure_feedback': 'tab:purple'}
     all_means = [float(row['modes'][m]['mean_reduction_pct']) for m in summary for row in rows]
-    bins = np.linspace(min(all_means), max(*all_means, min(all_means) + 1.0), 30)
+    bins = [float(b) for b in np.linspace(min(all_means), max(*all_means, min(all_means) + 1.0),
+                                          30)]
     for mode in summary:
         means = np.array([float(row['modes'][mode]['mean_reduction_pct']) for row in rows])
         ax.hist(means, bins=bins, histtype='step', linewidth=1.5, color=colors[mode],
