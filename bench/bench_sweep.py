@@ -24,6 +24,7 @@ Usage: python bench/bench_sweep.py [--serial N] [--pool N] [--workers W] [--seed
 from __future__ import annotations
 
 import argparse
+import resource
 import time
 from collections.abc import Sequence
 
@@ -74,12 +75,17 @@ def main(argv: Sequence[str] | None = None) -> None:
                         params.integrator_jacobian_interval)
     t_kernel = time.perf_counter() - began
 
-    began = time.perf_counter()
+    began, cpu_began = time.perf_counter(), time.process_time()
     serial_rows = run_sweep(job, args.serial, workers=1)
     t_serial = time.perf_counter() - began
+    cpu_serial = time.process_time() - cpu_began
+    children_began = resource.getrusage(resource.RUSAGE_CHILDREN)
     began = time.perf_counter()
     pool_rows = run_sweep(job, n_pool, workers=args.workers)
     t_pool = time.perf_counter() - began
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)  # the pool's processes have ended
+    cpu_pool = (children.ru_utime + children.ru_stime
+                - children_began.ru_utime - children_began.ru_stime)
     same = pool_rows[:len(serial_rows)] == serial_rows
 
     serial_rate = args.serial / t_serial
@@ -112,6 +118,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f'projected {TARGET_SAMPLES} samples: {projected:.0f} s = {projected / 60:.1f} min '
           f'(target < {TARGET_S / 60:.0f} min: {verdict})')
     print(f'speed-up still needed for the target: {max(projected / TARGET_S, 1.0):.1f} x')
+    # CPU time is what a shared machine's load distorts least: the idle-machine estimate.
+    cpu_per_sample = cpu_pool / n_pool
+    idle = TARGET_SAMPLES * cpu_per_sample / args.workers
+    print(f'serial CPU per sample: {cpu_serial / args.serial:.2f} s')
+    print(f'pool CPU per sample (worker processes): {cpu_per_sample:.2f} s')
+    print(f'projected {TARGET_SAMPLES} samples from CPU time on {args.workers} idle cores: '
+          f'{idle:.0f} s = {idle / 60:.1f} min (target < {TARGET_S / 60:.0f} min: '
+          f'{"met" if idle <= TARGET_S else "MISSED"})')
 
 
 if __name__ == '__main__':

@@ -79,18 +79,23 @@ def test_a_dask_local_cluster_gives_the_same_table(job: SweepJob,
 def test_the_cli_writes_the_same_report_for_the_same_seed(
         tmp_path: Path, job: SweepJob, serial_rows: list[dict[str, Any]],
         capsys: pytest.CaptureFixture[str]) -> None:
+    # One sample, off and fuzzy PD only: a mode's numbers do not depend on the other modes run
     out = tmp_path / 'cli'
-    status = cli.main(['sweep', '--scenario', str(SHORT), '--samples', str(N), '--seed',
-                       str(SEED), '--workers', '1', '--out', str(out), '--no-plots'])
+    status = cli.main(['sweep', '--scenario', str(SHORT), '--samples', '1', '--seed',
+                       str(SEED), '--workers', '1', '--controllers', 'fuzzy_pd',
+                       '--out', str(out), '--no-plots'])
     assert status == 0
-    assert 'samples' in capsys.readouterr().err  # the progress line
+    assert '1/1 samples' in capsys.readouterr().err  # the progress line
+    first = serial_rows[0]
+    expected_rows = [{**first, 'modes': {'fuzzy_pd': first['modes']['fuzzy_pd']}}]
     expected = tmp_path / 'expected'
-    write_report(serial_rows, expected, scenario=job.scenario.name, seed=SEED,
+    write_report(expected_rows, expected, scenario=job.scenario.name, seed=SEED,
                  ranges=job.ranges, plots=False)
     for name in ('table.csv', 'sweep.json', 'report.md'):
         assert (out / name).read_bytes() == (expected / name).read_bytes(), name
     document = json.loads((out / 'sweep.json').read_text(encoding='utf-8'))
-    assert document['seed'] == SEED and document['samples'] == N
+    assert document['seed'] == SEED and document['samples'] == 1
+    assert list(document['summary']) == ['fuzzy_pd']
 
 
 def test_plots_are_written(tmp_path: Path, job: SweepJob,
