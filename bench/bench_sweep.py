@@ -57,23 +57,24 @@ def main(argv: Sequence[str] | None = None) -> None:
     job = SweepJob(setup=setup, scenario=setup.scenario, ranges=ranges, seed=args.seed)
     run_knobs(setup, setup.shipped_knobs('off'))  # warm-up: numba's cache, imports
 
-    began = time.perf_counter()
+    # The three in-process parts in CPU time (one thread: its wall time on an idle core).
+    began = time.process_time()
     plant_only = run_closed_loop(setup.scenario, plant_params=setup.plant_params)
-    t_plant = time.perf_counter() - began
-    began = time.perf_counter()
+    t_plant = time.process_time() - began
+    began = time.process_time()
     run_knobs(setup, setup.shipped_knobs('fuzzy_pd'))
-    t_mode = time.perf_counter() - began
+    t_mode = time.process_time() - began
     plant_s = float(plant_only.t[-1])
     params = setup.scenario.plant_params(setup.plant_params)
     array = pack_params(params)
     commands = [float(u) for u in plant_only['u_valve'][:-1]]
     dt = float(plant_only.dt)
     state = initial_state(params)
-    began = time.perf_counter()
+    began = time.process_time()
     for u in commands:
         state = advance(state, u, array, dt, params.integrator_substeps,
                         params.integrator_jacobian_interval)
-    t_kernel = time.perf_counter() - began
+    t_kernel = time.process_time() - began
 
     began, cpu_began = time.perf_counter(), time.process_time()
     serial_rows = run_sweep(job, args.serial, workers=1)
@@ -94,11 +95,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     verdict = 'met' if projected <= TARGET_S else 'MISSED'
     batched_bound = t_mode / max(t_mode - t_plant, 1e-12)
     print(f'scenario: {setup.scenario.name} ({plant_s:g} s of plant time, 4 modes per sample)')
-    print(f'plant alone (run_closed_loop, no estimator/controller): {t_plant:.3f} s '
+    print(f'plant alone (run_closed_loop, no estimator/controller), CPU: {t_plant:.3f} s '
           f'= {plant_s / t_plant:.1f} x real time')
-    print(f'one mode run (plant + estimator + fuzzy PD): {t_mode:.3f} s '
+    print(f'one mode run (plant + estimator + fuzzy PD), CPU: {t_mode:.3f} s '
           f'= {plant_s / t_mode:.1f} x real time')
-    print(f'compiled plant step alone (numba advance x {len(commands)}): {t_kernel:.3f} s '
+    print(f'compiled plant step alone (numba advance x {len(commands)}), CPU: {t_kernel:.3f} s '
           f'= {plant_s / t_kernel:.1f} x real time')
     print(f'plant share of a mode run: {100 * t_plant / t_mode:.0f} %')
     kernel_floor = TARGET_SAMPLES * 4 * t_kernel / args.workers
