@@ -76,3 +76,17 @@ def test_progress_reports_the_time_left_from_an_injected_clock() -> None:
     progress.advance(3)
     assert progress.remaining_s() == 0.0
     assert stream.getvalue().splitlines()[-1].endswith('4/4 samples, 40 s elapsed, ~0 s left')
+
+
+def test_an_invalid_sampled_machine_stops_the_sweep_before_any_run(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # Each end is valid alone; Coulomb above breakaway in between (static >= Coulomb).
+    ranges = tmp_path / 'ranges.yaml'
+    ranges.write_text('plant_scales:\n'
+                      '  c: {fields: [coulomb_friction_n], min: 1.0, max: 2.2}\n'
+                      '  s: {fields: [static_friction_n], min: 0.5, max: 1.0}\n',
+                      encoding='utf-8')
+    line = _error(capsys, ['sweep', '--scenario', str(SHORT), '--samples', '20',
+                           '--ranges', str(ranges), '--out', str(tmp_path / 'out')])
+    assert line.startswith('boomstab sweep: error: sample ') and 'static_friction_n' in line
+    assert not (tmp_path / 'out').exists()

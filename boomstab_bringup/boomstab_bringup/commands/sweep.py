@@ -85,8 +85,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         rows = run_sweep(job, args.samples, workers=args.workers, scheduler=args.scheduler,
                          progress=SweepProgress(args.samples, stream=sys.stderr))
-    except ValueError as exc:
-        raise ConfigError(ranges.source, None, str(exc)) from exc
+    except ValueError as exc:  # a sample that is not a valid machine, or whose run failed
+        print(f'boomstab sweep: error: {exc}', file=sys.stderr)
+        return 2
     wall = time.perf_counter() - start
     paths = write_report(rows, args.out, scenario=setup.scenario.name, seed=args.seed,
                          ranges=ranges, plots=not args.no_plots)

@@ -99,9 +99,18 @@ def sample_scenario(job: SweepJob, index: int) -> tuple[Scenario, dict[str, floa
 
 
 def run_sample(job: SweepJob, index: int) -> dict[str, Any]:
-    """Sample ``index``: its values and per controlled mode the suite row of the variant."""
+    """Sample ``index``: its values and per controlled mode the suite row of the variant.
+
+    Raises:
+        ValueError: The variant is not a valid machine, or one of its runs failed (the
+            message names the sample and the seed, so the sample can be rerun alone).
+    """
     scenario, values = sample_scenario(job, index)
-    row = suite_summary(run_comparison(job.setup, scenario=scenario, modes=job.modes))
+    try:
+        row = suite_summary(run_comparison(job.setup, scenario=scenario, modes=job.modes))
+    except (ValueError, ArithmeticError) as exc:  # e.g. the plant's state became non-finite
+        raise ValueError(f'sample {index} (seed {job.seed}): {type(exc).__name__}: {exc}'
+                         ) from exc
     return {'sample': index, 'values': values, 'modes': row['modes']}
 
 
