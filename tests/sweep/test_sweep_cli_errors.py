@@ -90,3 +90,17 @@ def test_an_invalid_sampled_machine_stops_the_sweep_before_any_run(
                            '--ranges', str(ranges), '--out', str(tmp_path / 'out')])
     assert line.startswith('boomstab sweep: error: sample ') and 'static_friction_n' in line
     assert not (tmp_path / 'out').exists()
+
+
+def test_sweep_is_registered_and_its_help_renders(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        cli.main(['--help'])
+    assert info.value.code == 0
+    assert '    sweep ' in capsys.readouterr().out
+    with pytest.raises(SystemExit) as info:
+        cli.build_parser().parse_args(['sweep', '--help'])
+    assert info.value.code == 0
+    text = capsys.readouterr().out
+    for option in ('--scenario', '--samples', '--out', '--seed', '--ranges', '--workers',
+                   '--scheduler', '--controllers'):
+        assert option in text
