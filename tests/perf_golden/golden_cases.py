@@ -71,11 +71,11 @@ class RecordingEstimator(Estimator):
 
     columns: Columns
 
-    def reset(self) -> None:  # noqa: D102
+    def reset(self) -> None:
         super().reset()
         self.columns = {}
 
-    def update(self, *args: Any, **kwargs: Any) -> Any:  # noqa: D102
+    def update(self, *args: Any, **kwargs: Any) -> Any:
         estimate = super().update(*args, **kwargs)
         _append_fields(self.columns, 'estimate', estimate)
         return estimate
@@ -86,11 +86,11 @@ class RecordingController(Controller):
 
     columns: Columns
 
-    def reset(self) -> None:  # noqa: D102
+    def reset(self) -> None:
         super().reset()
         self.columns = {}
 
-    def update(self, *args: Any, **kwargs: Any) -> Any:  # noqa: D102
+    def update(self, *args: Any, **kwargs: Any) -> Any:
         output = super().update(*args, **kwargs)
         _append_fields(self.columns, 'controller', output)
         return output
@@ -101,11 +101,11 @@ class RecordingSupervised(SupervisedController):
 
     columns: Columns
 
-    def reset(self) -> None:  # noqa: D102
+    def reset(self) -> None:
         super().reset()
         self.columns = {}
 
-    def update(self, *args: Any, **kwargs: Any) -> Any:  # noqa: D102
+    def update(self, *args: Any, **kwargs: Any) -> Any:
         output = super().update(*args, **kwargs)
         _append_fields(self.columns, 'supervised', output)
         return output
@@ -180,7 +180,7 @@ def digest(columns: Columns) -> dict[str, dict[str, Any]]:
         values = columns[name]
         if values and all(isinstance(v, str) for v in values):
             data = '\x1f'.join(values).encode()
-            sample: list[Any] = [v for v in dict.fromkeys(values)][:8]
+            sample: list[Any] = list(dict.fromkeys(values))[:8]
         else:
             array = np.asarray([float(v) for v in values], dtype=np.float64)
             data = array.tobytes()

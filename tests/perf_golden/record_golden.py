@@ -12,7 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from golden_cases import GOLDEN_PATH, cases, digest  # noqa: E402
+from golden_cases import GOLDEN_PATH, cases, digest
 
 
 def main() -> None:
