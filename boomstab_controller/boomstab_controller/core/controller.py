@@ -36,7 +36,7 @@ import numpy.typing as npt
 
 from .inference import FuzzyGainScheduler, denormalise_gain
 from .params import ControllerParams
-from .pd import pd_correction, valve_command
+from .pd import valve_command
 from .pressure_feedback import LoadPressureHighPass, load_pressure
 from .rules import PAPER_RULE_BASE, RuleBase
 
@@ -158,6 +158,8 @@ class ControllerDiagnostics:
 
 
 def _finite(value: object) -> bool:
+    if type(value) is float:  # the common case, without the isinstance chain
+        return math.isfinite(value)
     return isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)
 
 
@@ -277,9 +279,9 @@ class Controller:
                 kd = params.kd_min + kd_norm * (params.kd_max - params.kd_min)
             raw = kp * float(inputs.x_error) + kd * float(inputs.dx_error)
             if math.isfinite(raw):
-                correction = pd_correction(float(inputs.x_error), float(inputs.dx_error),
-                                           kp=kp, kd=kd,
-                                           correction_limit=params.correction_limit)
+                # pd_correction's clip of the same sum
+                limit = params.correction_limit
+                correction = min(limit, max(-limit, raw))
                 return self._controlled(t, u_used, correction, kp=kp, kd=kd, x_norm=x_norm,
                                         dx_norm=dx_norm)
             reason = 'non_finite'  # finite inputs whose correction overflows
@@ -348,8 +350,8 @@ class Controller:
             return 'missing'
         if not _finite(inputs.t):
             return 'bad_time'
-        if not all(_finite(value) for value in (inputs.x_error, inputs.dx_error,
-                                                inputs.x_error_norm, inputs.dx_error_norm)):
+        if not (_finite(inputs.x_error) and _finite(inputs.dx_error)
+                and _finite(inputs.x_error_norm) and _finite(inputs.dx_error_norm)):
             return 'non_finite'
         if abs(float(t) - float(inputs.t)) > self._params.stale_timeout_s:
             return 'stale'
@@ -361,10 +363,10 @@ class Controller:
     def _seen_norms(inputs: ControllerInput | None) -> tuple[float, float]:
         if inputs is None:
             return 0.0, 0.0
-        x_norm = _saturate(float(inputs.x_error_norm)) if _finite(inputs.x_error_norm) else 0.0
-        dx_norm = (_saturate(float(inputs.dx_error_norm)) if _finite(inputs.dx_error_norm)
-                   else 0.0)
-        return x_norm, dx_norm
+        x_norm = inputs.x_error_norm
+        dx_norm = inputs.dx_error_norm
+        return (min(1.0, max(-1.0, float(x_norm))) if _finite(x_norm) else 0.0,
+                min(1.0, max(-1.0, float(dx_norm))) if _finite(dx_norm) else 0.0)
 
     def _warn(self, count: int, message: str, *args: object) -> None:
         """Log the 1st, 10th, 100th, ... occurrence of one kind of problem, with its count."""

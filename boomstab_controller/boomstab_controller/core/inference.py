@@ -117,27 +117,37 @@ class FuzzyGainScheduler:
                 f'x_error_norm: inputs must be finite, got {x_error_norm!r}, {dx_error_norm!r}')
         row, x_low, x_high = _cell(x_error_norm)
         column, dx_low, dx_high = _cell(dx_error_norm)
-        weights = ((x_low * dx_low, row, column), (x_low * dx_high, row, column + 1),
-                   (x_high * dx_low, row + 1, column), (x_high * dx_high, row + 1, column + 1))
+        kp_big, kd_big = self._kp_big_rows, self._kd_big_rows
         total = kp_sum = kd_sum = 0.0
-        for strength, i, j in weights:
-            decay = math.exp(-OUTPUT_SET_EXPONENT * strength)
-            rising = -math.expm1(-OUTPUT_SET_EXPONENT * strength)
+        for strength, i, j in ((x_low * dx_low, row, column),
+                               (x_low * dx_high, row, column + 1),
+                               (x_high * dx_low, row + 1, column),
+                               (x_high * dx_high, row + 1, column + 1)):
+            exponent = -OUTPUT_SET_EXPONENT * strength
+            decay = math.exp(exponent)
+            rising = -math.expm1(exponent)
             total += strength
-            kp_sum += strength * (rising if self._kp_big_rows[i][j] else decay)
-            kd_sum += strength * (rising if self._kd_big_rows[i][j] else decay)
+            kp_sum += strength * (rising if kp_big[i][j] else decay)
+            kd_sum += strength * (rising if kd_big[i][j] else decay)
         return kp_sum / total, kd_sum / total
+
+
+# Per cell (lower set index): the lower set's right foot and its falling side's run
+# ``foot_high - peak_low``, the upper set's left foot and its rising side's run
+# ``peak_high - foot_low`` (the breakpoints of the two memberships _cell evaluates).
+_CELLS: Final = tuple(
+    (INPUT_SET_FEET[lower][1], INPUT_SET_FEET[lower][1] - INPUT_SET_PEAKS[lower],
+     INPUT_SET_FEET[lower + 1][0], INPUT_SET_PEAKS[lower + 1] - INPUT_SET_FEET[lower + 1][0])
+    for lower in range(_LAST_SET))
 
 
 def _cell(value: float) -> tuple[int, float, float]:
     """Index of the set whose peak is just below ``value`` and the two non-zero memberships."""
     clipped = min(1.0, max(-1.0, value))
     lower = min(_LAST_SET - 1, max(0, math.floor((clipped + 1.0) * 3.0)))
-    peak_low, peak_high = INPUT_SET_PEAKS[lower], INPUT_SET_PEAKS[lower + 1]
-    foot_high = INPUT_SET_FEET[lower][1]  # right foot of the lower set (= the upper peak)
-    foot_low = INPUT_SET_FEET[lower + 1][0]  # left foot of the upper set (= the lower peak)
-    membership_low = (foot_high - clipped) / (foot_high - peak_low)
-    membership_high = (clipped - foot_low) / (peak_high - foot_low)
+    foot_high, falling_run, foot_low, rising_run = _CELLS[lower]
+    membership_low = (foot_high - clipped) / falling_run
+    membership_high = (clipped - foot_low) / rising_run
     return (lower, min(1.0, max(0.0, membership_low)), min(1.0, max(0.0, membership_high)))
 
 

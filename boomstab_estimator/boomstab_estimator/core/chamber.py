@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from scipy.optimize import brentq
@@ -39,6 +40,7 @@ __all__ = [
     'chamber_sources',
     'fed_chamber_pressure',
     'link_flow',
+    'link_flow_at',
     'series_flow',
 ]
 
@@ -134,14 +136,48 @@ def link_flow(block: ValveBlock, p_work: float, p_chamber: float, p_pilot: float
         p_chamber: Chamber pressure (Pa abs).
         p_pilot: Pilot pressure: the OTHER side's work port (Pa abs).
     """
-    inflow = series_flow(p_work - p_chamber, block.check_flow_gain, block.line_resistance)
-    pilot = block.pilot_equivalent(p_chamber, p_pilot, p_work)
-    opening = cbv_opening(pilot, block.cbv_crack_pa, block.cbv_span_pa)
-    if block.opening_exponent != 1.0:
-        opening **= block.opening_exponent
-    outflow = series_flow(p_chamber - p_work, block.cbv_flow_gain * opening,
-                          block.line_resistance)
-    return inflow - outflow
+    return link_flow_at(block, p_work, p_pilot)(p_chamber)
+
+
+def link_flow_at(block: ValveBlock, p_work: float, p_pilot: float) -> Callable[[float], float]:
+    """:func:`link_flow` as a function of the chamber pressure alone, ports and pilot held.
+
+    What stays fixed while the implicit step searches the chamber pressure is worked out once:
+    the one-way valve's ``K^2`` and ``R K^2`` (:func:`series_flow`) and the pilot's share of
+    the poppet's opening pressure, ``alpha (P_pilot - reference)`` (Eq. 5). The flows are those
+    of :func:`series_flow` and :func:`cbv_opening`, term for term.
+    """
+    resistance = block.line_resistance
+    check_g = block.check_flow_gain * block.check_flow_gain
+    check_rg = resistance * check_g
+    cbv_gain = block.cbv_flow_gain
+    reference = p_work if block.port_referenced else block.atmospheric_pa
+    pilot_share = block.pilot_ratio * (p_pilot - reference)
+    crack, span, exponent = block.cbv_crack_pa, block.cbv_span_pa, block.opening_exponent
+
+    def flow(p_chamber: float) -> float:
+        # In through the one-way valve (series_flow of the port's excess).
+        dp = p_work - p_chamber
+        if dp <= 0.0 or check_g <= 0.0:
+            inflow = 0.0
+        else:
+            inflow = 2.0 * dp * check_g / (check_rg + math.sqrt(check_rg * check_rg
+                                                                + 4.0 * dp * check_g))
+        # Out through the counterbalance valve, open by its pilot balance (cbv_opening).
+        opening = min(max((pilot_share + (p_chamber - reference) - crack) / span, 0.0), 1.0)
+        if exponent != 1.0:
+            opening **= exponent
+        gain = cbv_gain * opening
+        g = gain * gain
+        dp = p_chamber - p_work
+        if dp <= 0.0 or g <= 0.0:
+            outflow = 0.0
+        else:
+            rg = resistance * g
+            outflow = 2.0 * dp * g / (rg + math.sqrt(rg * rg + 4.0 * dp * g))
+        return inflow - outflow
+
+    return flow
 
 
 def build_up_step(
@@ -176,9 +212,10 @@ def build_up_step(
     if dt <= 0.0:
         return max(p_previous, p_floor)
     gain = dt * bulk_modulus_pa / volume_m3
+    flow = link_flow_at(block, p_work, p_pilot)
 
     def residual(p: float) -> float:
-        return p - p_previous - gain * (link_flow(block, p_work, p, p_pilot) + motion_inflow_m3s)
+        return p - p_previous - gain * (flow(p) + motion_inflow_m3s)
 
     # Bracket: g(P_prev) = -dt beta/V (Q(P_prev) + inflow); the explicit-Euler value P_e lies on
     # the other side of the root because Q falls with P, so the root lies between the two.

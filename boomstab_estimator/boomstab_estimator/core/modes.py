@@ -47,11 +47,6 @@ class ModeTrackerSettings:
     rest_slow_filter_rad_s: float
 
 
-def _low_pass_step(value: float, target: float, cutoff_rad_s: float, dt: float) -> float:
-    """Exact first-order low-pass step (stable for any dt >= 0)."""
-    return target + (value - target) * math.exp(-cutoff_rad_s * dt)
-
-
 class ModeTracker:
     """Section 4.1 mode logic; remembers the last motion and the time of the stop."""
 
@@ -94,16 +89,20 @@ class ModeTracker:
             self._fast = (p_work_extend, p_work_retract)
             self._slow = (p_work_extend, p_work_retract)
         else:
-            self._fast = (
-                _low_pass_step(self._fast[0], p_work_extend, s.rest_fast_filter_rad_s, dt),
-                _low_pass_step(self._fast[1], p_work_retract, s.rest_fast_filter_rad_s, dt))
-            self._slow = (
-                _low_pass_step(self._slow[0], p_work_extend, s.rest_slow_filter_rad_s, dt),
-                _low_pass_step(self._slow[1], p_work_retract, s.rest_slow_filter_rad_s, dt))
+            # Exact first-order low-pass steps (stable for any dt >= 0) of each port.
+            fast_decay = math.exp(-s.rest_fast_filter_rad_s * dt)
             decay = math.exp(-s.rest_slow_filter_rad_s * dt)
-            self._envelope = (
-                max(abs(self._fast[0] - self._slow[0]), self._envelope[0] * decay),
-                max(abs(self._fast[1] - self._slow[1]), self._envelope[1] * decay))
+            fast_extend, fast_retract = self._fast
+            slow_extend, slow_retract = self._slow
+            fast_extend = p_work_extend + (fast_extend - p_work_extend) * fast_decay
+            fast_retract = p_work_retract + (fast_retract - p_work_retract) * fast_decay
+            slow_extend = p_work_extend + (slow_extend - p_work_extend) * decay
+            slow_retract = p_work_retract + (slow_retract - p_work_retract) * decay
+            self._fast = (fast_extend, fast_retract)
+            self._slow = (slow_extend, slow_retract)
+            envelope_extend, envelope_retract = self._envelope
+            self._envelope = (max(abs(fast_extend - slow_extend), envelope_extend * decay),
+                              max(abs(fast_retract - slow_retract), envelope_retract * decay))
         if u_operator > s.command_deadband:
             self.mode = self.last_motion = EstimatorMode.EXTENSION
             self._t_stop = None

@@ -21,6 +21,7 @@ which is stable for any step and needs no fixed sample rate.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -57,6 +58,18 @@ def normalise(value: float, lower: float, upper: float) -> float:
     return min(max(scaled, -1.0), 1.0)
 
 
+@dataclass(frozen=True)
+class _InputStep:
+    """``0.5 dt B`` of the trapezoidal step at one ``dt``.
+
+    A constant, not filter state: a dataclass, which the closed-loop linearisation of
+    lab/poles.py does not perturb.
+    """
+
+    dt: float
+    half_dt_b: Array
+
+
 class ErrorFilter:
     """High-pass of x_error and the filtered differentiator, one state-space system."""
 
@@ -91,6 +104,7 @@ class ErrorFilter:
         self._c_rate = np.concatenate([wd * c_hp, [-wd]])
         self._d_rate = wd
         self._cached_dt = -1.0
+        self._input_step = _InputStep(dt=-1.0, half_dt_b=0.5 * -1.0 * b)
         self._lhs_inv: Array = np.eye(n + 1)
         self._rhs: Array = np.eye(n + 1)
         self.reset()
@@ -110,8 +124,11 @@ class ErrorFilter:
                                            dtype=np.float64)
                 self._rhs = identity + 0.5 * dt * self._a
                 self._cached_dt = dt
+            step = self._input_step
+            if step.dt != dt:  # 0.5 dt B at exactly this dt (the matrices above allow rounding)
+                step = self._input_step = _InputStep(dt=dt, half_dt_b=0.5 * dt * self._b)
             self._state = self._lhs_inv @ (
-                self._rhs @ self._state + 0.5 * dt * self._b * (self._last_input + x_error))
+                self._rhs @ self._state + step.half_dt_b * (self._last_input + x_error))
             self._last_input = x_error
         # With dt == 0 the state holds; the outputs use the stored input (no step in time).
         u = self._last_input

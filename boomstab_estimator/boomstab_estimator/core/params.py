@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -185,17 +186,17 @@ class EstimatorParams:
             if not getattr(self, high) > 0.0:
                 raise ValueError(f'{high}: must be > 0 (zero error maps to zero)')
 
-    @property
+    @cached_property
     def piston_area_m2(self) -> float:
         """A1, piston-side area (m^2), from D1 of Table 2."""
         return math.pi / 4.0 * self.bore_diameter_m**2
 
-    @property
+    @cached_property
     def rod_side_area_m2(self) -> float:
         """A2, annulus area (m^2), from D1 and D2 of Table 2."""
         return math.pi / 4.0 * (self.bore_diameter_m**2 - self.rod_diameter_m**2)
 
-    @property
+    @cached_property
     def rod_max_volume_m3(self) -> float:
         """V2,max of Eq. 31 (m^3): rod-side volume when fully retracted."""
         return self.rod_dead_volume_m3 + self.rod_side_area_m2 * self.stroke_m

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ['SpoolModel', 'supply_pressure', 'valve_flows']
+__all__ = ['SpoolModel', 'line_flows', 'meter_out_gain', 'supply_pressure', 'valve_flows']
 
 _MAX_WN_DT_PER_SUBSTEP = 0.2  # semi-implicit Euler sub-step size (accuracy ~1 % at 0.2)
 
@@ -56,11 +56,19 @@ class SpoolModel:
         h = dt / substeps
         wn2 = self._wn * self._wn
         damping = 2.0 * self._zeta * self._wn
+        reference, velocity, position = self.reference, self.velocity, self.position
+        # the slew limit of _slew, written out (one sub-step's largest change of the reference)
+        max_change = self._rate * h
+        limited = not math.isinf(self._rate)
         for _ in range(substeps):
-            self.reference = self._slew(command, h)
-            self.velocity += h * (wn2 * (self.reference - self.position) - damping * self.velocity)
-            self.position += h * self.velocity
-        return self.position
+            if limited:
+                reference += min(max(command - reference, -max_change), max_change)
+            else:
+                reference = command
+            velocity += h * (wn2 * (reference - position) - damping * velocity)
+            position += h * velocity
+        self.reference, self.velocity, self.position = reference, velocity, position
+        return position
 
     def _slew(self, command: float, h: float) -> float:
         if math.isinf(self._rate):
@@ -98,8 +106,30 @@ def valve_flows(
     Returns:
         ``(Q_extend, Q_retract)``; positive means into the line.
     """
+    k_out = meter_out_gain(valve_max_flow_m3s=valve_max_flow_m3s,
+                           compensator_dp_pa=compensator_dp_pa,
+                           meter_out_gain_ratio=meter_out_gain_ratio)
+    return line_flows(spool_position, p_work_extend, p_work_retract, valve_max_flow_m3s,
+                      compensator_dp_pa, k_out, tank_pressure_abs_pa, supply_pressure_abs_pa,
+                      centre_leakage_m3_s_pa)
+
+
+def meter_out_gain(*, valve_max_flow_m3s: float, compensator_dp_pa: float,
+                   meter_out_gain_ratio: float) -> float:
+    """``K_out = ratio * Q_max / sqrt(P_PC)`` of :func:`valve_flows` (m^3/s/sqrt(Pa))."""
+    return meter_out_gain_ratio * valve_max_flow_m3s / math.sqrt(compensator_dp_pa)
+
+
+def line_flows(  # noqa: PLR0917
+        spool_position: float, p_work_extend: float, p_work_retract: float,
+        valve_max_flow_m3s: float, compensator_dp_pa: float, k_out: float,
+        tank_pressure_abs_pa: float, supply_pressure_abs_pa: float,
+        centre_leakage_m3_s_pa: float) -> tuple[float, float]:
+    """:func:`valve_flows` with the meter-out gain ``k_out`` given (:func:`meter_out_gain`).
+
+    Positional, for the once-per-sample call of the estimator.
+    """
     opening = min(max(spool_position, -1.0), 1.0)
-    k_out = meter_out_gain_ratio * valve_max_flow_m3s / math.sqrt(compensator_dp_pa)
     leak_extend = centre_leakage_m3_s_pa * (p_work_extend - tank_pressure_abs_pa)
     leak_retract = centre_leakage_m3_s_pa * (p_work_retract - tank_pressure_abs_pa)
     if opening >= 0.0:
