@@ -12,6 +12,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import operator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -80,21 +82,55 @@ class RunRecord:
         raise KeyError(name)
 
 
-_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+class _Rows:
+    """Every output of one core: its dataclass fields' names and values, one row per step.
+
+    :meth:`table` gives what a per-step ``{name: float(value)}`` of the numeric fields would
+    stack to: the columns numeric in the first output, ``float`` of each value, NaN where a
+    later output has no such field, a non-numeric value there, or is not a dataclass.
+    """
+
+    def __init__(self) -> None:
+        self._type: type | None = None
+        self._names: tuple[str, ...] | None = None
+        self._read: Callable[[Any], tuple[Any, ...]] = tuple
+        self._rows: list[tuple[tuple[str, ...], tuple[Any, ...]] | None] = []
+
+    def append(self, value: Any) -> None:
+        if type(value) is not self._type:
+            self._switch(value)
+        names = self._names
+        self._rows.append(None if names is None else (names, self._read(value)))
+
+    def _switch(self, value: Any) -> None:
+        self._type = type(value)
+        if not dataclasses.is_dataclass(value) or isinstance(value, type):
+            self._names = None
+            return
+        names = self._names = tuple(f.name for f in dataclasses.fields(value))
+        getter = operator.attrgetter(*names)
+        self._read = (lambda v: (getter(v),)) if len(names) == 1 else getter
+
+    def table(self) -> dict[str, Array]:
+        rows = self._rows
+        if not rows or rows[0] is None:
+            return {}
+        names, values = rows[0]
+        return {name: np.array([_as_float(row, names, i, name) for row in rows])
+                for i, name in enumerate(names) if isinstance(values[i], (bool, int, float))}
 
 
-def _numeric_fields(value: Any) -> dict[str, float]:
-    if not dataclasses.is_dataclass(value) or isinstance(value, type):
-        return {}
-    names = _FIELD_NAMES.get(type(value))
-    if names is None:
-        names = _FIELD_NAMES[type(value)] = tuple(f.name for f in dataclasses.fields(value))
-    out: dict[str, float] = {}
-    for name in names:
-        data = getattr(value, name)
-        if isinstance(data, (bool, int, float)):
-            out[name] = float(data)
-    return out
+def _as_float(row: tuple[tuple[str, ...], tuple[Any, ...]] | None, first_names: tuple[str, ...],
+              index: int, name: str) -> float:
+    if row is None:
+        return math.nan
+    names, values = row
+    if names is not first_names:
+        if name not in names:
+            return math.nan
+        index = names.index(name)
+    data = values[index]
+    return float(data) if isinstance(data, (bool, int, float)) else math.nan
 
 
 def run_closed_loop(
@@ -124,44 +160,43 @@ def run_closed_loop(
                   seed=scenario.seed)
     n_steps = round(scenario.duration_s / dt)
     t: Array = control_times(scenario.duration_s, dt)  # the lockstep stamps' grid
-    signals = {name: np.empty(n_steps + 1) for name in (*_SAMPLE_FIELDS, 'u_operator',
-                                                       'u_valve')}
-    est_rows: list[dict[str, float]] = []
-    ctl_rows: list[dict[str, float]] = []
+    # Per step: the sample's fields and the two commands; stacked into arrays at the end.
+    read_sample = operator.attrgetter(*_SAMPLE_FIELDS)
+    rows: list[tuple[float, ...]] = []
+    commands: list[tuple[float, float]] = []
+    est_rows = _Rows()
+    ctl_rows = _Rows()
     if estimator is not None:
         estimator.reset()
     u_valve = 0.0
-    for k in range(n_steps + 1):
-        t_k = float(t[k])
+    for k, t_k in enumerate(t.tolist()):
         sample = plant.sample()
         u_operator = scenario.operator_command(t_k)
         estimate = None
         if estimator is not None:
             estimate = estimator.update(t_k, sample.p_work_extend, sample.p_work_retract,
                                         u_operator, u_valve)
-            est_rows.append(_numeric_fields(estimate))
+            est_rows.append(estimate)
         if controller is not None:
             output = controller.update(t_k, u_operator, estimate)
-            ctl_rows.append(_numeric_fields(output))
+            ctl_rows.append(output)
             u_valve = float(output.u_valve)
             if not math.isfinite(u_valve) or abs(u_valve) > 1.0 + 1e-12:
                 raise ValueError(f'u_valve: controller returned {u_valve!r} at t={t_k:.3f} s')
         else:
             u_valve = u_operator
-        for name in _SAMPLE_FIELDS:
-            signals[name][k] = getattr(sample, name)
-        signals['u_operator'][k] = u_operator
-        signals['u_valve'][k] = u_valve
+        rows.append(read_sample(sample))
+        commands.append((u_operator, u_valve))
         if k < n_steps:
             plant.advance(u_valve, dt)
+    sample_columns = np.array(rows, dtype=np.float64).reshape(len(rows), len(_SAMPLE_FIELDS))
+    command_columns = np.array(commands, dtype=np.float64).reshape(len(commands), 2)
+    signals = {name: np.ascontiguousarray(sample_columns[:, i])
+               for i, name in enumerate(_SAMPLE_FIELDS)}
+    signals['u_operator'] = np.ascontiguousarray(command_columns[:, 0])
+    signals['u_valve'] = np.ascontiguousarray(command_columns[:, 1])
     return RunRecord(scenario=scenario, plant_params=params, dt=dt, t=t, signals=signals,
-                     estimator=_stack(est_rows), controller=_stack(ctl_rows))
-
-
-def _stack(rows: list[dict[str, float]]) -> dict[str, Array]:
-    if not rows:
-        return {}
-    return {name: np.array([row.get(name, math.nan) for row in rows]) for name in rows[0]}
+                     estimator=est_rows.table(), controller=ctl_rows.table())
 
 
 def run_event_metrics(record: RunRecord) -> list[EventMetric]:

@@ -34,7 +34,6 @@ from boomstab_estimator.core.chamber import (
     ValveBlock,
     build_up_step,
     chamber_sources,
-    fed_chamber_pressure,
 )
 from boomstab_estimator.core.load import LoadEstimator
 from boomstab_estimator.core.modes import EstimatorMode, ModeTracker, ModeTrackerSettings
@@ -45,7 +44,12 @@ from boomstab_estimator.core.position import (
     clamp_to_stroke,
     position_increment,
 )
-from boomstab_estimator.core.valve import SpoolModel, supply_pressure, valve_flows
+from boomstab_estimator.core.valve import (
+    SpoolModel,
+    line_flows,
+    meter_out_gain,
+    supply_pressure,
+)
 
 __all__ = ['Estimate', 'Estimator', 'EstimatorMode']
 
@@ -75,6 +79,38 @@ class Estimate:
     dx_error_norm: float  # in [-1, 1]
     degraded: bool
     rejected_samples: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Constants:
+    """Numbers derived once from the parameters, each the expression the step would evaluate.
+
+    A dataclass: the closed-loop linearisation (lab/poles.py) does not take it for state.
+    """
+
+    relief_abs_pa: float  # Pa abs, P_atm + relief setting
+    meter_out_gain: float  # m^3/s/sqrt(Pa), valve.meter_out_gain
+    pilot_rod_rad_s: float  # rad/s, rod-side CBV pilot orifice's lag
+    pilot_piston_rad_s: float  # rad/s, piston-side CBV pilot orifice's lag
+    r_fed_piston: float  # Pa s/m^3, R1 + R_trans(e) (Eq. 20)
+    r_fed_rod: float  # Pa s/m^3, R2 + R_trans(r) (Eq. 22)
+    stall_pa: float  # Pa abs, fed port at the relief (end-stop recognition)
+    drained_pa: float  # Pa abs, return port at tank (end-stop recognition)
+
+    @classmethod
+    def of(cls, p: EstimatorParams) -> _Constants:
+        relief_abs = p.atmospheric_pressure_abs_pa + p.relief_setting_pa
+        return cls(
+            relief_abs_pa=relief_abs,
+            meter_out_gain=meter_out_gain(valve_max_flow_m3s=p.valve_max_flow_m3s,
+                                          compensator_dp_pa=p.compensator_dp_pa,
+                                          meter_out_gain_ratio=p.meter_out_gain_ratio),
+            pilot_rod_rad_s=_rate(p.cbv_rod_pilot_time_constant_s),
+            pilot_piston_rad_s=_rate(p.cbv_pilot_time_constant_s),
+            r_fed_piston=p.r1_pa_s_m3 + p.r_trans_extend_pa_s_m3,
+            r_fed_rod=p.r2_pa_s_m3 + p.r_trans_retract_pa_s_m3,
+            stall_pa=relief_abs - p.end_stop_margin_pa,
+            drained_pa=p.tank_pressure_abs_pa + p.end_stop_return_max_pa)
 
 
 def _rate(time_constant_s: float) -> float:
@@ -129,6 +165,7 @@ class Estimator:
         self._retraction_sources = (ChamberSource(p.stop_after_retraction_piston_source),
                                     ChamberSource(p.stop_after_retraction_rod_source))
         self._extension_rod_source = ChamberSource(p.stop_after_extension_rod_source)
+        self._k = _Constants.of(p)
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -185,9 +222,9 @@ class Estimator:
     # ------------------------------------------------------------------ input checks
     def _sample_ok(self, t: float, p_work_extend: float, p_work_retract: float,
                    u_operator: float, u_valve: float) -> str | None:
-        values = (t, p_work_extend, p_work_retract, u_operator, u_valve)
-        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
-            return 'non-finite input'
+        for v in (t, p_work_extend, p_work_retract, u_operator, u_valve):
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                return 'non-finite input'
         low, high = self.params.p_work_valid_min_abs_pa, self.params.p_work_valid_max_abs_pa
         if not (low <= p_work_extend <= high and low <= p_work_retract <= high):
             return 'work-port pressure out of range'
@@ -271,21 +308,17 @@ class Estimator:
             stop_after_retraction_piston=self._retraction_sources[0],
             stop_after_retraction_rod=self._retraction_sources[1],
             stop_after_extension_rod=self._extension_rod_source)
+        k = self._k
         p_supply = supply_pressure(
-            relief_abs_pa=p.atmospheric_pressure_abs_pa + p.relief_setting_pa,
+            relief_abs_pa=k.relief_abs_pa,
             relief_override_pa=p.relief_override_pa, pump_flow_m3s=p.pump_flow_m3s,
             valve_flow_m3s=p.valve_max_flow_m3s * abs(spool))
-        q_extend, q_retract = valve_flows(
-            spool, p_work_extend=p_we, p_work_retract=p_wr,
-            valve_max_flow_m3s=p.valve_max_flow_m3s, compensator_dp_pa=p.compensator_dp_pa,
-            meter_out_gain_ratio=p.meter_out_gain_ratio,
-            tank_pressure_abs_pa=p.tank_pressure_abs_pa, supply_pressure_abs_pa=p_supply,
-            centre_leakage_m3_s_pa=p.valve_centre_leakage_m3_s_pa)
+        q_extend, q_retract = line_flows(
+            spool, p_we, p_wr, p.valve_max_flow_m3s, p.compensator_dp_pa, k.meter_out_gain,
+            p.tank_pressure_abs_pa, p_supply, p.valve_centre_leakage_m3_s_pa)
         # Counterbalance pilots: each sees the other work port behind its damping orifice.
-        pilot_rod = _low_pass(self._pilot_rod, p_we, _rate(p.cbv_rod_pilot_time_constant_s),
-                              dt)
-        pilot_piston = _low_pass(self._pilot_piston, p_wr, _rate(p.cbv_pilot_time_constant_s),
-                                 dt)
+        pilot_rod = _low_pass(self._pilot_rod, p_we, k.pilot_rod_rad_s, dt)
+        pilot_piston = _low_pass(self._pilot_piston, p_wr, k.pilot_piston_rad_s, dt)
         sources = self._resolve_valve_blocks(sources, p_we=p_we, p_wr=p_wr,
                                              pilot_piston=pilot_piston, pilot_rod=pilot_rod)
         volume_extend = 0.5 * (self._q_extend + q_extend) * dt
@@ -301,8 +334,9 @@ class Estimator:
         x_ideal = clamp_to_stroke(self._x_ideal + 0.5 * (self._v_ideal + v_ideal) * dt, p)
 
         # Work-port-side chamber pressures (Eqs. 20, 22; with no flow Eqs. 25-27).
-        fed_piston = fed_chamber_pressure(p_we, q_extend, p.r1_pa_s_m3, p.r_trans_extend_pa_s_m3)
-        fed_rod = fed_chamber_pressure(p_wr, q_retract, p.r2_pa_s_m3, p.r_trans_retract_pa_s_m3)
+        # fed_chamber_pressure with the resistances' sums taken once
+        fed_piston = p_we - k.r_fed_piston * q_extend
+        fed_rod = p_wr - k.r_fed_rod * q_retract
 
         # Position from the chamber that reads its port (Eqs. 32-34).
         x_old = self._x_hat
@@ -408,8 +442,7 @@ class Estimator:
         if not p.end_stop_recognition or mode == EstimatorMode.REST:
             self._stall_direction = 0
             return x
-        stall = p.atmospheric_pressure_abs_pa + p.relief_setting_pa - p.end_stop_margin_pa
-        drained = p.tank_pressure_abs_pa + p.end_stop_return_max_pa
+        stall, drained = self._k.stall_pa, self._k.drained_pa
         if spool > p.valve_deadband and p_we >= stall and p_wr <= drained:
             direction, end = 1, p.stroke_m
         elif spool < -p.valve_deadband and p_wr >= stall and p_we <= drained:
