@@ -15,8 +15,9 @@ on one core (this process is pinned to one CPU). Baselines of the same run:
   both are compared with a reference (ROS2 with 10x the sub-steps, error 100x smaller for a
   second-order method) over the window, error = max over periods and states of
   ``|x - x_ref| / STATE_SCALE``; the loosest ``rtol`` in 1e-3 ... 1e-8 (``atol = rtol *
-  STATE_SCALE``) whose error is no larger than ROS2's is used, and its run is timed. The
-  poppets' seat impacts (applied by ROS2 after each sub-step) are applied at each period's end.
+  STATE_SCALE``) whose error is no larger than ROS2's is used, and its run is timed. A
+  counterbalance poppet reaching its seat or full stroke ends a Radau segment (terminal event)
+  and gets the inelastic impact ROS2 applies after its sub-steps (``model.seat_impacts``).
 
 Prints ``name: value`` lines: each real-time factor (plant seconds per wall second), the
 closed loop's factor against the 200x target (met / MISSED) and against each baseline.
@@ -30,6 +31,7 @@ import argparse
 import os
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -86,19 +88,47 @@ def _ros2(x0: np.ndarray, u: np.ndarray, params: np.ndarray, substeps: int,
     return out
 
 
+def _impact_events() -> list[Any]:
+    """Terminal events: a CBV poppet reaching its seat (stroke 0) or its full-stroke stop."""
+    events = []
+    for i_y, _i_dy in m.POPPET_STATES:
+        for stop, direction in ((0.0, -1.0), (1.0, 1.0)):
+            def event(t: float, y: np.ndarray, i_y: int = i_y, stop: float = stop) -> float:
+                return float(y[i_y] - stop)
+            event.terminal = True  # type: ignore[attr-defined]
+            event.direction = direction  # type: ignore[attr-defined]
+            events.append(event)
+    return events
+
+
 def _radau(x0: np.ndarray, u: np.ndarray, params: np.ndarray, rtol: float
            ) -> tuple[float, np.ndarray]:
+    """Radau period by period; a poppet's impact on a stop ends a segment (the impact of
+    ``model.seat_impacts`` applied there, as ROS2 does after its sub-step) and the period
+    goes on from it."""
     out = np.empty((len(u) + 1, m.N_STATES))
     out[0] = x = x0.copy()
     atol = rtol * STATE_SCALE
+    events = _impact_events()
     began = time.perf_counter()
     for k, u_k in enumerate(u):
         u_held = float(u_k)
-        solution = solve_ivp(lambda t, y, u_held=u_held: plant_rhs_jit(t, y, u_held, params),
-                             (0.0, DT), x, method='Radau', rtol=rtol, atol=atol)
-        if not solution.success:
-            raise RuntimeError(f'Radau failed at period {k}: {solution.message}')
-        x = m.seat_impacts(solution.y[:, -1].copy())
+        t0 = 0.0
+        for _segment in range(100):
+            solution = solve_ivp(
+                lambda t, y, u_held=u_held: plant_rhs_jit(t, y, u_held, params),
+                (t0, DT), x, method='Radau', rtol=rtol, atol=atol, events=events)
+            if not solution.success:
+                raise RuntimeError(f'Radau failed at period {k}: {solution.message}')
+            x = m.seat_impacts(solution.y[:, -1].copy())
+            if solution.status != 1:  # reached the period's end
+                break
+            t0 = float(solution.t[-1])
+            for i_y, i_dy in m.POPPET_STATES:  # onto the stop it reached, as seat_impacts
+                if abs(x[i_y]) < 1e-12:
+                    x[i_y], x[i_dy] = 0.0, max(x[i_dy], 0.0)
+                elif abs(x[i_y] - 1.0) < 1e-12:
+                    x[i_y], x[i_dy] = 1.0, min(x[i_dy], 0.0)
         out[k + 1] = x
     return time.perf_counter() - began, out
 

@@ -388,17 +388,13 @@ class Estimator:
         # Chamber pressures (Eqs. 20-27).
         v1, v2 = chamber_volumes(x_new, p)
         p_piston = self._chamber(
-            t, dt, source=sources[0], previous_source=self._sources[0],
-            previous=self._p_piston, fed=fed_piston, blend=self._blend_piston,
-            volume=v1, bulk=p.bulk_modulus_piston_pa,
-            motion_inflow=-p.piston_area_m2 * velocity, block=self._block_piston,
-            p_work=p_we, p_pilot=pilot_piston)
+            t, dt, sources[0], self._sources[0], self._p_piston, fed_piston,
+            self._blend_piston, v1, p.bulk_modulus_piston_pa, -p.piston_area_m2 * velocity,
+            self._block_piston, p_we, pilot_piston)
         p_rod = self._chamber(
-            t, dt, source=sources[1], previous_source=self._sources[1],
-            previous=self._p_rod, fed=fed_rod, blend=self._blend_rod,
-            volume=v2, bulk=p.bulk_modulus_rod_pa,
-            motion_inflow=p.rod_side_area_m2 * velocity, block=self._block_rod,
-            p_work=p_wr, p_pilot=pilot_rod)
+            t, dt, sources[1], self._sources[1], self._p_rod, fed_rod, self._blend_rod, v2,
+            p.bulk_modulus_rod_pa, p.rod_side_area_m2 * velocity, self._block_rod, p_wr,
+            pilot_rod)
 
         p_piston, p_rod = self._static_balance(mode, sources, dt, p_piston, p_rod)
 
@@ -556,13 +552,14 @@ class Estimator:
             p_rod = max(p_rod + weight * (target - p_rod), floor)
         return p_piston, p_rod
 
-    def _chamber(self, t: float, dt: float, *, source: ChamberSource,
+    def _chamber(self, t: float, dt: float, source: ChamberSource,  # noqa: PLR0917
                  previous_source: ChamberSource, previous: float, fed: float,
                  blend: BumplessSource, volume: float, bulk: float, motion_inflow: float,
-                 block: ValveBlock, p_work: float, p_pilot: float) -> float:
+                 block: ValveBlock, p_work: float, p_pilot: float, /) -> float:
+        """One chamber's pressure: from its port (blended after a switch) or built up."""
         floor = self.params.chamber_pressure_floor_abs_pa
-        if source == ChamberSource.WORK_PORT:
-            if previous_source != ChamberSource.WORK_PORT:
+        if source is ChamberSource.WORK_PORT:
+            if previous_source is not ChamberSource.WORK_PORT:
                 blend.switch(t, previous, fed)
             return max(blend.output(t, fed), floor)
         blend.reset()
