@@ -11,13 +11,16 @@ on one core (this process is pinned to one CPU). Baselines of the same run:
   integrator calls) through ``scipy.integrate.solve_ivp(method='Radau')``, restarted every
   period with that period's valve command held (the command changes every 1 ms), over a window
   of the scenario (``--radau-window``, default 2.0-3.0 s: the start of the extension, CBVs
-  opening). Its tolerance is matched to the fixed-step integrator's accuracy in the same run:
-  both are compared with a reference (ROS2 with 10x the sub-steps, error 100x smaller for a
-  second-order method) over the window, error = max over periods and states of
-  ``|x - x_ref| / STATE_SCALE``; the loosest ``rtol`` in 1e-3 ... 1e-8 (``atol = rtol *
-  STATE_SCALE``) whose error is no larger than ROS2's is used, and its run is timed. A
-  counterbalance poppet reaching its seat or full stroke ends a Radau segment (terminal event)
-  and gets the inelastic impact ROS2 applies after its sub-steps (``model.seat_impacts``).
+  opening). Its tolerance is matched to the fixed-step integrator's accuracy in the same run,
+  per period (what a tolerance controls; over many periods both trajectories' differences
+  grow through the poppets' stop-and-go, whatever the tolerance): from each period's state of
+  the shipped trajectory, ROS2 (10 sub-steps) and Radau are compared with ROS2 at 10x the
+  sub-steps (error 100x smaller for a second-order method), error = max over periods and
+  states of ``|x - x_ref| / STATE_SCALE``; the loosest ``rtol`` in 1e-3 ... 1e-8 (``atol =
+  rtol * STATE_SCALE``) whose error is no larger than ROS2's is used, and that run is timed.
+  The counterbalance poppets' inelastic impacts on their stops (``model.seat_impacts``) come
+  where ROS2 applies them, after each 0.1 ms sub-step: a period in which a poppet reached a
+  stop is integrated again in those sub-steps with the impacts between.
 
 Prints ``name: value`` lines: each real-time factor (plant seconds per wall second), the
 closed loop's factor against the 200x target (met / MISSED) and against each baseline.
@@ -31,7 +34,6 @@ import argparse
 import os
 import time
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -78,58 +80,44 @@ def _plant_loop(setup: LoopSetup, u_valve: np.ndarray) -> tuple[float, np.ndarra
     return wall, states
 
 
-def _ros2(x0: np.ndarray, u: np.ndarray, params: np.ndarray, substeps: int,
-          jacobian_interval: int) -> np.ndarray:
-    out = np.empty((len(u) + 1, m.N_STATES))
-    out[0] = x = x0.copy()
-    for k, u_k in enumerate(u):
-        x = advance(x, float(u_k), params, DT, substeps, jacobian_interval)
-        out[k + 1] = x
-    return out
+def _ros2_local(states: np.ndarray, u: np.ndarray, params: np.ndarray, substeps: int,
+                jacobian_interval: int) -> np.ndarray:
+    """ROS2 over each period from that period's state of the trajectory ``states``."""
+    return np.array([advance(states[k], float(u_k), params, DT, substeps, jacobian_interval)
+                     for k, u_k in enumerate(u)])
 
 
-def _impact_events() -> list[Any]:
-    """Terminal events: a CBV poppet reaching its seat (stroke 0) or its full-stroke stop."""
-    events = []
-    for i_y, _i_dy in m.POPPET_STATES:
-        for stop, direction in ((0.0, -1.0), (1.0, 1.0)):
-            def event(t: float, y: np.ndarray, i_y: int = i_y, stop: float = stop) -> float:
-                return float(y[i_y] - stop)
-            event.terminal = True  # type: ignore[attr-defined]
-            event.direction = direction  # type: ignore[attr-defined]
-            events.append(event)
-    return events
+def _radau_segment(x: np.ndarray, u: float, params: np.ndarray, span: float, rtol: float,
+                   atol: np.ndarray) -> tuple[np.ndarray, bool]:
+    """``x`` after ``span`` s of Radau holding ``u``; whether a poppet left [0, 1] on the way."""
+    solution = solve_ivp(lambda t, y: plant_rhs_jit(t, y, u, params), (0.0, span), x,
+                         method='Radau', rtol=rtol, atol=atol)
+    if not solution.success:
+        raise RuntimeError(f'Radau failed: {solution.message}')
+    strokes = solution.y[[i_y for i_y, _ in m.POPPET_STATES]]
+    crossed = bool(np.any(strokes < 0.0) or np.any(strokes > 1.0))
+    return solution.y[:, -1].copy(), crossed
 
 
-def _radau(x0: np.ndarray, u: np.ndarray, params: np.ndarray, rtol: float
-           ) -> tuple[float, np.ndarray]:
-    """Radau period by period; a poppet's impact on a stop ends a segment (the impact of
-    ``model.seat_impacts`` applied there, as ROS2 does after its sub-step) and the period
-    goes on from it."""
-    out = np.empty((len(u) + 1, m.N_STATES))
-    out[0] = x = x0.copy()
+def _radau_local(states: np.ndarray, u: np.ndarray, params: np.ndarray, rtol: float,
+                 substeps: int) -> tuple[float, np.ndarray]:
+    """Radau over each period from that period's state, timed.
+
+    The poppets' impacts on their stops (``model.seat_impacts``) come where ROS2 applies them,
+    after each of its sub-steps: a period in which a poppet reached a stop is integrated again
+    as ``substeps`` segments with the impacts between.
+    """
+    out = np.empty((len(u), m.N_STATES))
     atol = rtol * STATE_SCALE
-    events = _impact_events()
     began = time.perf_counter()
     for k, u_k in enumerate(u):
-        u_held = float(u_k)
-        t0 = 0.0
-        for _segment in range(100):
-            solution = solve_ivp(
-                lambda t, y, u_held=u_held: plant_rhs_jit(t, y, u_held, params),
-                (t0, DT), x, method='Radau', rtol=rtol, atol=atol, events=events)
-            if not solution.success:
-                raise RuntimeError(f'Radau failed at period {k}: {solution.message}')
-            x = m.seat_impacts(solution.y[:, -1].copy())
-            if solution.status != 1:  # reached the period's end
-                break
-            t0 = float(solution.t[-1])
-            for i_y, i_dy in m.POPPET_STATES:  # onto the stop it reached, as seat_impacts
-                if abs(x[i_y]) < 1e-12:
-                    x[i_y], x[i_dy] = 0.0, max(x[i_dy], 0.0)
-                elif abs(x[i_y] - 1.0) < 1e-12:
-                    x[i_y], x[i_dy] = 1.0, min(x[i_dy], 0.0)
-        out[k + 1] = x
+        end, crossed = _radau_segment(states[k], float(u_k), params, DT, rtol, atol)
+        if crossed:
+            end = states[k]
+            for _ in range(substeps):
+                end = m.seat_impacts(_radau_segment(end, float(u_k), params, DT / substeps,
+                                                    rtol, atol)[0])
+        out[k] = end
     return time.perf_counter() - began, out
 
 
@@ -163,18 +151,16 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     k0, k1 = (round(t / DT) for t in args.radau_window)
     window = u_valve[k0:k1]
-    x0 = states[k0]
-    reference = _ros2(x0, window, params, 10 * plant.integrator_substeps,
-                      plant.integrator_jacobian_interval)
-    shipped = _ros2(x0, window, params, plant.integrator_substeps,
-                    plant.integrator_jacobian_interval)
-    ros2_error = _error(shipped, reference)
+    reference = _ros2_local(states[k0:k1], window, params, 10 * plant.integrator_substeps,
+                            plant.integrator_jacobian_interval)
+    ros2_error = _error(states[k0 + 1:k1 + 1], reference)  # the trajectory is ROS2's own
     chosen: tuple[float, float, float] | None = None
     for rtol in RTOLS:
-        wall, radau = _radau(x0, window, params, rtol)
+        wall, radau = _radau_local(states[k0:k1], window, params, rtol,
+                                   plant.integrator_substeps)
         error = _error(radau, reference)
-        print(f'radau rtol {rtol:.0e}: error {error:.3e} (ROS2 {ros2_error:.3e}), '
-              f'{(k1 - k0) * DT / wall:.2f}x real time')
+        print(f'radau rtol {rtol:.0e}: error per period {error:.3e} (ROS2 {ros2_error:.3e}), '
+              f'{(k1 - k0) * DT / wall:.3f}x real time')
         if error <= ros2_error:
             chosen = (rtol, wall, error)
             break
@@ -190,7 +176,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f'baseline per-step plant loop real-time factor: {plant_factor:.1f}x '
           f'({1e6 * plant_wall / (len(u_valve) - 1):.1f} us per period)')
     print(f'closed loop / per-step plant loop: {loop_factor / plant_factor:.2f}')
-    print(f'ROS2 error vs 10x sub-steps over {args.radau_window[0]:.1f}-'
+    print(f'ROS2 error per period vs 10x sub-steps over {args.radau_window[0]:.1f}-'
           f'{args.radau_window[1]:.1f} s: {ros2_error:.3e} (scaled by STATE_SCALE)')
     if chosen is None:
         print(f'baseline solve_ivp Radau: no rtol down to {RTOLS[-1]:.0e} reached the ROS2 '
