@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -171,6 +172,20 @@ def cases(directory: Path) -> Iterator[tuple[str, Callable[[], Columns]]]:
     yield 'noisy_fuzzy_pd_supervised', lambda: _chain_case(
         scenario_dir() / 'train_paper_light_noisy.yaml')
     yield 'faults_fuzzy_pd_supervised', lambda: _chain_case(_faults_scenario(directory))
+
+
+def float_probe() -> str:
+    """sha256 of this machine's rounding where the cores depend on it: a set of 3x3 float64
+    matrix-vector and dot products through numpy (the estimator's error filter; OpenBLAS picks
+    its kernel per CPU) and libm's exp, expm1, log, sqrt (the cores' math calls)."""
+    rng = np.random.default_rng(20261217)
+    matrices = rng.normal(size=(200, 3, 3)) * 10.0 ** rng.uniform(-3, 3, size=(200, 3, 3))
+    vectors = rng.normal(size=(200, 3)) * 10.0 ** rng.uniform(-6, 3, size=(200, 3))
+    out = [np.concatenate([a @ x, [a[0] @ x]]) for a, x in zip(matrices, vectors, strict=True)]
+    scalars = rng.uniform(-30.0, 30.0, size=200).tolist()
+    out.append(np.array([f(v) for v in scalars for f in (math.exp, math.expm1)]
+                        + [f(abs(v) + 1e-3) for v in scalars for f in (math.log, math.sqrt)]))
+    return hashlib.sha256(b''.join(a.tobytes() for a in out)).hexdigest()
 
 
 def digest(columns: Columns) -> dict[str, dict[str, Any]]:

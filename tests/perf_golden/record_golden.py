@@ -12,11 +12,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from golden_cases import GOLDEN_PATH, cases, digest
+from golden_cases import GOLDEN_PATH, cases, digest, float_probe
 
 
 def main() -> None:
-    golden = {}
+    golden: dict[str, object] = {'float_probe': float_probe()}
     with tempfile.TemporaryDirectory() as directory:
         for name, run in cases(Path(directory)):
             golden[name] = digest(run())

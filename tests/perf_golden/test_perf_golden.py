@@ -8,14 +8,23 @@ import json
 from pathlib import Path
 
 import pytest
-from golden_cases import GOLDEN_PATH, cases, digest
+from golden_cases import GOLDEN_PATH, cases, digest, float_probe
 
 GOLDEN = json.loads(GOLDEN_PATH.read_text(encoding='utf-8'))
 CASES = dict(cases(Path('.')))
 
 
 def test_every_case_has_a_golden() -> None:
-    assert sorted(GOLDEN) == sorted(CASES)
+    assert sorted(GOLDEN) == sorted([*CASES, 'float_probe'])
+
+
+def test_golden_was_recorded_with_this_machines_rounding() -> None:
+    # The digests hold bits: on a machine whose BLAS kernel or libm rounds otherwise, main
+    # itself gives other bits. Record a golden there from the commit before the change
+    # (tests/perf_golden/record_golden.py); this test says which of the two differs.
+    assert float_probe() == GOLDEN['float_probe'], (
+        "this machine's floating point differs from the golden's: re-record golden.json "
+        'here from the commit before the speed change')
 
 
 @pytest.mark.slow
