@@ -20,7 +20,9 @@ One run:
 4. the estimator and controller are stopped (SIGINT), then the recorder, which takes what is
    still queued and closes the bag (``OUT/bag``, rosbag2 MCAP);
 5. ``OUT/metrics.json`` is computed from the bag with the plant's metrics functions (the
-   fields ``boomstab sim`` writes), and the bringup exits 0.
+   fields ``boomstab sim`` writes), and the bringup exits 0. A real-time run adds the
+   ``realtime`` block: the plant's deadline misses and command latencies (its ``deadlines:``
+   line, :mod:`boomstab_sim.core.deadlines`).
 
 If a child dies first, the rest are stopped, the bag is finalised (closed by the recorder, or
 rebuilt with reindex if the recorder itself died) and the bringup exits 1 naming the child, its
@@ -281,6 +283,34 @@ class _FaultKiller:
                 os.kill(pid, signal.SIGUSR1)
 
 
+class _DeadlineLine:
+    """The plant's ``deadlines:`` line at the end of a real-time run (its summary)."""
+
+    def __init__(self) -> None:
+        self.summary: Any = None  # boomstab_sim.core.deadlines.DeadlineSummary
+        self.error = ''
+
+    def on_line(self, name: str, line: str) -> None:
+        if name != PLANT or not line.startswith('deadlines:'):
+            return
+        from boomstab_sim.core.deadlines import parse_summary_line  # noqa: PLC0415
+
+        try:
+            self.summary = parse_summary_line(line)
+        except ValueError as exc:
+            self.error = str(exc)
+
+    def block(self, backend: str) -> dict[str, Any]:
+        """metrics.json's ``realtime`` block (the plant's figures, wall time per plant time)."""
+        summary = self.summary
+        if summary is None:
+            return {'backend': backend, 'error': self.error or 'plant_node printed no '
+                    'deadlines: line'}
+        plant_s = summary.periods * summary.period_s
+        return {'backend': backend, **summary.as_dict(), 'plant_s': plant_s,
+                'wall_per_plant': (plant_s + summary.slip_s) / plant_s if plant_s else None}
+
+
 class _StopRequestedError(Exception):
     """Raised from the signal handler: Ctrl-C or SIGTERM."""
 
@@ -335,12 +365,14 @@ def _recorded_counts(tail: Sequence[str]) -> dict[str, int]:
 
 
 def write_bag_metrics(bag: Path, out: Path, *, scenario_path: Path, controller: str,
-                      extra: dict[str, Any] | None = None) -> tuple[Path, dict[str, Any]]:
+                      extra: dict[str, Any] | None = None,
+                      realtime: dict[str, Any] | None = None) -> tuple[Path, dict[str, Any]]:
     """``out/metrics.json`` from a recorded bag, with the plant's metrics functions.
 
     The same fields ``boomstab sim`` writes (:func:`~boomstab_bringup.lab.closed_loop.
     summary_metrics`), plus ``estimator`` (the live estimate against truth, the estimator's
-    accuracy function) and ``bringup`` (``extra``: how the run went).
+    accuracy function), ``bringup`` (``extra``: how the run went) and, for a real-time run,
+    the blocks of ``realtime`` (``{'realtime': {...}}``: deadline misses, command latencies).
     """
     from boomstab_bringup.lab.closed_loop import summary_metrics, write_metrics  # noqa: PLC0415
     from boomstab_bringup.recording.loopbag import (  # noqa: PLC0415
@@ -361,6 +393,7 @@ def write_bag_metrics(bag: Path, out: Path, *, scenario_path: Path, controller: 
             if block:
                 metrics['estimator'] = block
     metrics['bringup'] = {'bag': str(bag), 'samples': int(loop.t.size), **(extra or {})}
+    metrics.update(realtime or {})
     path = write_metrics(out / 'metrics.json', metrics)
     return path, metrics
 
@@ -376,10 +409,12 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     result = BringupResult(status=0, bag=bag)
     progress = _Progress(scenario.duration_s, show=options.progress)
     killer = _FaultKiller()
+    deadlines = _DeadlineLine()
 
     def on_line(name: str, line: str) -> None:
         progress.on_line(name, line)
         killer.on_line(name, line)
+        deadlines.on_line(name, line)
 
     supervisor = Supervisor(node_specs(options, bag=bag), log_dir=out / 'logs',
                             on_line=on_line, stop_timeout_s=10.0)
@@ -426,9 +461,11 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     if result.status == 0 and (bag / 'metadata.yaml').is_file():
         from boomstab_bringup.recording.bagread import BagReadError  # noqa: PLC0415
 
+        realtime = {'realtime': deadlines.block(options.backend)} if options.realtime else {}
         try:
             result.metrics_path, result.metrics = write_bag_metrics(
                 bag, out, scenario_path=scenario_path, controller=options.controller,
+                realtime=realtime,
                 extra={'backend': options.backend, 'mode': 'realtime' if options.realtime
                        else 'lockstep', 'wall_s': round(result.wall_s, 3),
                        'recorded_messages': sum(result.recorded.values()),

@@ -16,7 +16,12 @@ After the last step it exits 0. With ``recorder_window_steps`` > 0 it also stays
 many steps ahead of the stamp a recorder reports on ``recorder/progress``.
 
 Real time (``lockstep: false``): one step per control period of wall clock; each step
-integrates the last period with the newest valve command and publishes the next sample.
+integrates the last period with the newest valve command and publishes the next sample. It
+counts deadline misses (the valve command stamped t_k not received by the end of period k on
+its wall-clock schedule) and command latencies (receipt minus the wall time step k's pressures
+were published; :mod:`boomstab_sim.core.deadlines`), publishes them on ``/diagnostics``
+(``deadline_*``, ``command_latency_*_s``) and, after waiting out the last period, prints them
+as one ``deadlines: ...`` line on stderr (the bringup puts them into metrics.json).
 
 Faults and authority: the scenario's sensor faults (:mod:`boomstab_sim.core.faults`) act on the
 published work-port readings at exact steps; before a step with a scheduled ``kill`` the plant
@@ -57,6 +62,7 @@ from boomstab_sim.conversions import (
     pressure_message,
     valve_command_from_message,
 )
+from boomstab_sim.core.deadlines import DeadlineAccount, format_summary_line
 from boomstab_sim.core.faults import SensorFaults, kill_steps
 from boomstab_sim.core.params import NODE_NAME, PlantParams, default_plant_param_path
 from boomstab_sim.core.plant import Plant
@@ -159,6 +165,9 @@ class PlantNode:
         self._lost_since = 0.0  # wall time the controller was last heard of (monotonic s)
         self._lost_steps = 0  # steps without a command since then
         self._lockstep_inputs: list[tuple[Any, Any]] = []
+        # Real time: deadline misses and command latencies (wall clock, time.monotonic).
+        self.deadlines = DeadlineAccount(period_s=self.dt)  # used only when not lockstep
+        self._inputs_published_s = 0.0  # wall time step k's pressures were published
         fluid_pressure = message_type('sensor_msgs/msg/FluidPressure')
         valve_command = message_type('boomstab_msgs/msg/ValveCommand')
         clock = message_type('rosgraph_msgs/msg/Clock')
@@ -194,6 +203,7 @@ class PlantNode:
 
     # -- callbacks ---------------------------------------------------------------------
     def _on_valve_command(self, msg: Any) -> None:
+        received_s = time.monotonic()
         writer = _writer_of(msg)
         if writer is not None and self._authorised_writer is None and self._one_writer:
             self._authorised_writer = writer  # the only writer matched at start: the controller
@@ -208,6 +218,9 @@ class PlantNode:
             warn_counted(self.log, self.counters['rejected_valve_commands'],
                          f'valve command {msg.command!r} not finite or outside [-1, 1]: ignored')
             return
+        if not self.options.lockstep:
+            step, off_grid = divmod(parsed[0], self.dt_ns)
+            self.deadlines.command_received(-1 if off_grid else step, received_s=received_s)
         if parsed[0] < self._waiting_ns or (self._valve is not None
                                             and parsed[0] < self._valve[0]):
             self.counters['late_valve_commands'] += 1
@@ -293,6 +306,7 @@ class PlantNode:
             if reading is not None]  # None: a sensor dropout, nothing published
         for publisher, msg in self._lockstep_inputs:
             publisher.publish(msg)
+        self._inputs_published_s = time.monotonic()
         if self.pub_truth:
             self.pub_truth[0].publish(pressure_message(t_ns, sample.p_chamber_piston))
             self.pub_truth[1].publish(pressure_message(t_ns, sample.p_chamber_rod))
@@ -379,11 +393,25 @@ class PlantNode:
             level, message = 'WARN', 'step timeouts or rejected commands'
         else:
             level, message = 'OK', 'running'
+        deadlines: dict[str, Any] = {}
+        if not self.options.lockstep:
+            summary = self.deadlines.summary(now_s=time.monotonic())
+            deadlines = {'deadline_periods': summary.periods,
+                         'deadline_misses': summary.misses,
+                         'deadline_miss_fraction': repr(summary.miss_fraction),
+                         'deadline_unanswered': summary.unanswered,
+                         'deadline_slipped_periods': summary.slipped_periods,
+                         'command_latency_p50_s': repr(summary.latency_p50_s),
+                         'command_latency_p99_s': repr(summary.latency_p99_s),
+                         'command_latency_max_s': repr(summary.latency_max_s)}
+            if summary.misses and level == 'OK':
+                level, message = 'WARN', 'deadline misses'
         self.pub_diagnostics.publish(diagnostic_array(
             t_ns, name=f'{self.node.get_fully_qualified_name()}: plant',
             hardware_id=f'scenario {self.scenario.name}', level=level, message=message,
             values={'t_s': repr(nanoseconds_to_seconds(t_ns)), 'lockstep': self.options.lockstep,
-                    'n_steps': self.n_steps, 'intrusion': self._intrusion, **self.counters}))
+                    'n_steps': self.n_steps, 'intrusion': self._intrusion, **self.counters,
+                    **deadlines}))
 
     # -- runs --------------------------------------------------------------------------
     def _wait_for_peers(self) -> None:
@@ -450,19 +478,29 @@ class PlantNode:
 
         A loop rather than a timer so that waiting for the recorder never spins the node from
         inside a callback (rclpy does not allow that). A period that is missed is skipped (the
-        next step is due one period after it was taken), as rclpy's timers do.
+        next step is due one period after it was taken), as rclpy's timers do. Each period is
+        accounted from its due time; after the last step the plant waits out its period, so
+        every step published is a period counted, then prints the ``deadlines:`` line.
         """
         due = time.monotonic()
-        for k in range(self.n_steps + 1):
+        try:
+            for k in range(self.n_steps + 1):
+                while self.node.ok() and (remaining := due - time.monotonic()) > 0:
+                    self.node.spin_once(remaining)
+                self._await_recorder(k)
+                if not self.node.ok():
+                    return
+                if k > 0:
+                    self._advance(self._newest_valve_command(k - 1))
+                self._publish_step(k)
+                self.deadlines.start_period(k, due_s=due,
+                                            published_s=max(due, self._inputs_published_s))
+                due = max(due + self.dt, time.monotonic())
             while self.node.ok() and (remaining := due - time.monotonic()) > 0:
-                self.node.spin_once(remaining)
-            self._await_recorder(k)
-            if not self.node.ok():
-                return
-            if k > 0:
-                self._advance(self._newest_valve_command(k - 1))
-            self._publish_step(k)
-            due = max(due + self.dt, time.monotonic())
+                self.node.spin_once(remaining)  # the last period's command
+        finally:
+            print(format_summary_line(self.deadlines.summary(now_s=time.monotonic())),
+                  file=sys.stderr, flush=True)
 
     def _newest_valve_command(self, k: int) -> float:
         """Real time: the newest valve command, or closed centre if it is too old (timeout)."""

@@ -98,8 +98,11 @@ def test_a_slipped_schedule_counts_each_period_from_its_own_due_time() -> None:
     account.command_received(0, received_s=0.4e-3)
     account.start_period(1, due_s=2.5e-3, published_s=2.5e-3)
     account.command_received(1, received_s=3.4e-3)
-    summary = account.summary(now_s=3.5e-3)
+    summary = account.summary(now_s=3.6e-3)
     assert (summary.periods, summary.misses) == (2, 0)
+    assert summary.slipped_periods == 1
+    assert summary.slip_s == pytest.approx(1.5e-3)
+    assert run([100.0] * 10).slipped_periods == 0  # an exact schedule does not slip
 
 
 def test_periods_must_follow_one_another() -> None:

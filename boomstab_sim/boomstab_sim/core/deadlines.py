@@ -71,6 +71,9 @@ class DeadlineSummary:
         latency_p50_s: Median command latency [s] (NaN without a received command).
         latency_p99_s: 99th percentile command latency [s].
         latency_max_s: Largest command latency [s].
+        slipped_periods: Periods that started after the previous one had ended (the loop
+            itself was late: the schedule slipped, and plant time fell behind wall time).
+        slip_s: Wall time lost to those slips [s].
     """
 
     period_s: float
@@ -82,6 +85,8 @@ class DeadlineSummary:
     latency_p50_s: float
     latency_p99_s: float
     latency_max_s: float
+    slipped_periods: int = 0
+    slip_s: float = 0.0
 
     @property
     def miss_fraction(self) -> float:
@@ -125,6 +130,8 @@ class DeadlineAccount:
         self._late = 0
         self._unexpected = 0
         self._expired = 0  # periods forgotten past the horizon, never answered
+        self._slipped = 0
+        self._slip_s = 0.0
         self._latencies: array[float] = array('d')
         self._sorted = True
 
@@ -139,9 +146,13 @@ class DeadlineAccount:
             newest_k, newest_end = self._newest
             if k <= newest_k:
                 raise ValueError(f'period {k}: started after period {newest_k}')
-            if due_s < newest_end - _SLACK * self.period_s:  # rounding of due + period
+            slack = _SLACK * self.period_s  # the rounding of due + period
+            if due_s < newest_end - slack:
                 raise ValueError(f'period {k}: due at {due_s} s, before period {newest_k} '
                                  f'ended ({newest_end} s)')
+            if due_s > newest_end + slack:
+                self._slipped += 1
+                self._slip_s += due_s - newest_end
         if published_s < due_s:
             raise ValueError(f'period {k}: published at {published_s} s before it was due '
                              f'({due_s} s)')
@@ -188,7 +199,8 @@ class DeadlineAccount:
             period_s=self.period_s, periods=periods, misses=periods - on_time,
             unanswered=unanswered, late_received=self._late, unexpected=self._unexpected,
             latency_p50_s=percentile(values, 50.0), latency_p99_s=percentile(values, 99.0),
-            latency_max_s=float(values[-1]) if values else math.nan)
+            latency_max_s=float(values[-1]) if values else math.nan,
+            slipped_periods=self._slipped, slip_s=self._slip_s)
 
 
 def format_summary_line(summary: DeadlineSummary) -> str:
@@ -198,7 +210,8 @@ def format_summary_line(summary: DeadlineSummary) -> str:
 
 
 _FIELD = re.compile(r'(\w+)=(\S+)')
-_INT_FIELDS: Final = ('periods', 'misses', 'unanswered', 'late_received', 'unexpected')
+_INT_FIELDS: Final = ('periods', 'misses', 'unanswered', 'late_received', 'unexpected',
+                      'slipped_periods')
 
 
 def parse_summary_line(line: str) -> DeadlineSummary | None:
@@ -217,6 +230,7 @@ def parse_summary_line(line: str) -> DeadlineSummary | None:
             **{key: int(values[key]) for key in _INT_FIELDS},
             latency_p50_s=float(values['latency_p50_s']),
             latency_p99_s=float(values['latency_p99_s']),
-            latency_max_s=float(values['latency_max_s']))
+            latency_max_s=float(values['latency_max_s']),
+            slip_s=float(values['slip_s']))
     except (KeyError, ValueError) as exc:
         raise ValueError(f'malformed {SUMMARY_PREFIX} line {text!r}: {exc}') from exc
