@@ -15,15 +15,16 @@ ValveCommand to an echo process and back, through the same seam the nodes use, b
 What limits it: the CPU time each node process spends per period during the loop (sampled from
 /proc while the run goes; the loop starts when the recorder reports its first step), against
 the period. ``--profile NODE`` also runs that node under cProfile (CPU time) and prints its top
-entries. Where a backend misses at 1 ms, ``--sweep`` (on by default) re-runs a shorter piece of
-the scenario at longer control periods (plant and controller ``control_period_s``) and prints
-the highest rate that met both limits.
+entries. ``--sweep``: where a backend misses at 1 ms, re-run the first 2 s of the scenario at
+longer control periods (plant and controller ``control_period_s``: 2, 5, 10, 20 ms) and print
+the highest rate that met both limits (misses <= 0.1 %, p99 < 1 ms).
 
-Default: the first 6 s of the paper scenario (the extension start at 2 s and its stop at 5 s);
-``--full`` runs all 15 s. About 3-4 min on the shared 2-core machine.
+Default: the first 6 s of the paper scenario (the extension start at 2 s and its stop at 5 s),
+no sweep: about 1 min per backend on the idle 2-core machine, 2 min under load; ``--full``
+runs all 15 s; ``--sweep`` adds up to 4 runs per backend (1-3 min).
 
 Usage: python bench/bench_realtime.py [--full | --duration S] [--backends dds,rclpy]
-       [--ros-python PATH] [--no-sweep] [--profile plant_node] [--rounds N]
+       [--ros-python PATH] [--sweep] [--profile plant_node] [--rounds N]
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ TARGET_MISS_FRACTION = 1e-3  # at most 0.1 % of periods missed (issue 13, target
 TARGET_P99_S = 1e-3  # p99 command latency under 1 ms (issue 13, target 1)
 TARGET_WALL_PER_PLANT = 1.001  # real time: the schedule slips by at most 0.1 % (the misses')
 SWEEP_PERIODS_S = (2e-3, 5e-3, 10e-3, 20e-3)  # s, tried in order until one meets both limits
-SWEEP_DURATION_S = 3.0  # s of the paper scenario per sweep run (covers the 2 s start)
+SWEEP_DURATION_S = 2.0  # s of the paper scenario per sweep run (standstill, the 2 s start)
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
@@ -395,7 +396,8 @@ def main() -> int:
     parser.add_argument('--backends', default='dds,rclpy')
     parser.add_argument('--ros-python', default=None)
     parser.add_argument('--rounds', type=int, default=2000)
-    parser.add_argument('--no-sweep', action='store_true')
+    parser.add_argument('--sweep', action='store_true',
+                        help='where 1 kHz is missed, find the highest rate that holds')
     parser.add_argument('--profile', choices=NODES, default=None,
                         help='run this node under cProfile and print its top entries')
     parser.add_argument('--keep', type=Path, default=None, help='keep the runs in this folder')
@@ -437,8 +439,10 @@ def main() -> int:
         met = report_run(backend.name, result, hop)
         if result.profile is not None:
             print_profile(result.profile)
-        if not met and not args.no_sweep:
+        if not met and args.sweep:
             sweep(backend, folder)
+        elif not met:
+            print(f'{backend.name}.max_sustained_rate_hz: not measured (--sweep)')
     print(f'bench wall time: {time.monotonic() - started:.0f} s; machine: load average '
           f'{load_average()} at the end')
     if args.keep is None:
