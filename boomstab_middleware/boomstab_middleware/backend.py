@@ -45,10 +45,13 @@ def backend_name() -> str:
     return 'rclpy' if has_rclpy else 'dds'
 
 
+@functools.cache
 def message_type(name: str) -> type[Any]:
     """The message class of the active backend for ``pkg/msg/Name``.
 
     rclpy: the rosidl-generated class; DDS: the class generated from the .msg definition.
+    Cached per name (the backend is decided once per process): the nodes build every message
+    through it, and an uncached look-up (an import and a name split) cost 3-5 us a message.
     """
     if backend_name() == 'rclpy':
         from boomstab_middleware import rclpy_backend  # noqa: PLC0415 - needs rclpy
