@@ -482,6 +482,7 @@ class PlantNode:
         accounted from its due time; after the last step the plant waits out its period, so
         every step published is a period counted, then prints the ``deadlines:`` line.
         """
+        self._warm_up()
         due = time.monotonic()
         try:
             for k in range(self.n_steps + 1):
@@ -501,6 +502,16 @@ class PlantNode:
         finally:
             print(format_summary_line(self.deadlines.summary(now_s=time.monotonic())),
                   file=sys.stderr, flush=True)
+
+    def _warm_up(self) -> None:
+        """Real time: one step of a throwaway plant before the clock starts.
+
+        The first ``advance`` of a process loads the compiled integrator (2.1 s of CPU in the
+        profile of a 2 s run, docs/nodes.md); inside period 0 that stalled the loop and made
+        the first commands seconds late. The node's own plant is not touched.
+        """
+        Plant(self.scenario.plant_params(self.params), mass_scale=self.scenario.mass_scale,
+              noise=self.scenario.noise, seed=self.scenario.seed).advance(CLOSED_CENTRE, self.dt)
 
     def _newest_valve_command(self, k: int) -> float:
         """Real time: the newest valve command, or closed centre if it is too old (timeout)."""
