@@ -15,9 +15,10 @@ ValveCommand to an echo process and back, through the same seam the nodes use, b
 What limits it: the CPU time each node process spends per period during the loop (sampled from
 /proc while the run goes; the loop starts when the recorder reports its first step), against
 the period. ``--profile NODE`` also runs that node under cProfile (CPU time) and prints its top
-entries. ``--sweep``: where a backend misses at 1 ms, re-run the first 2 s of the scenario at
-longer control periods (plant and controller ``control_period_s``: 2, 5, 10, 20 ms) and print
-the highest rate that met both limits (misses <= 0.1 %, p99 < 1 ms).
+entries. ``--sweep``: where a backend misses at 1 ms, re-run the paper scenario (its first 2 s,
+or 400 periods where those are longer) at longer control periods (plant and controller
+``control_period_s``: 2, 5, 10, 20 ms) and print the highest rate that met both limits (misses
+<= 0.1 %, p99 < 1 ms), and the highest that met the miss limit alone.
 
 Default: the first 6 s of the paper scenario (the extension start at 2 s and its stop at 5 s),
 no sweep: about 1 min per backend on the idle 2-core machine, 2 min under load; ``--full``
@@ -61,7 +62,8 @@ TARGET_MISS_FRACTION = 1e-3  # at most 0.1 % of periods missed (issue 13, target
 TARGET_P99_S = 1e-3  # p99 command latency under 1 ms (issue 13, target 1)
 TARGET_WALL_PER_PLANT = 1.001  # real time: the schedule slips by at most 0.1 % (the misses')
 SWEEP_PERIODS_S = (2e-3, 5e-3, 10e-3, 20e-3)  # s, tried in order until one meets both limits
-SWEEP_DURATION_S = 2.0  # s of the paper scenario per sweep run (standstill, the 2 s start)
+SWEEP_DURATION_S = 2.0  # s of the paper scenario per sweep run at least (standstill, 2 s start)
+SWEEP_MIN_PERIODS = 400  # periods per sweep run at least (20 ms: 8 s of the scenario)
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
@@ -369,23 +371,33 @@ def print_profile(path: Path, top: int = 15) -> None:
 
 
 def sweep(backend: Backend, folder: Path) -> None:
-    scenario = scenario_file(SWEEP_DURATION_S, folder)
+    """Longer periods until one meets both limits; also the first that meets the miss limit."""
+    misses_met: float | None = None
     for period in SWEEP_PERIODS_S:
-        result = run_bringup(backend, scenario=scenario, out=folder / f'{backend.name}_sweep',
-                             realtime=True, period_s=period)
+        # at least SWEEP_MIN_PERIODS periods, so that the p99 is not the start-up's worst few
+        duration = max(SWEEP_DURATION_S, SWEEP_MIN_PERIODS * period)
+        result = run_bringup(backend, scenario=scenario_file(duration, folder),
+                             out=folder / f'{backend.name}_sweep', realtime=True,
+                             period_s=period)
         block = result.metrics['realtime']
         met = limits_met(block)
-        p99 = block['latency_p99_s']
-        print(f'{backend.name}.sweep.period_{period * 1e3:g}ms: misses '
-              f'{block["miss_fraction"]:.4f}, p99 '
-              f'{"none" if p99 is None else f"{p99 * 1e3:.3f} ms"} (limits: misses <= 0.1 %, '
+        p50, p99 = block['latency_p50_s'], block['latency_p99_s']
+        latency = ('none' if p99 is None
+                   else f'p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms')
+        print(f'{backend.name}.sweep.period_{period * 1e3:g}ms: {block["periods"]} periods, '
+              f'misses {block["miss_fraction"]:.4f}, {latency} (limits: misses <= 0.1 %, '
               f'p99 < 1 ms): {mark(met)}')
+        if misses_met is None and block['miss_fraction'] <= TARGET_MISS_FRACTION:
+            misses_met = period
         if met:
             print(f'{backend.name}.max_sustained_rate_hz: {1.0 / period:g} (the highest rate '
                   f'tried that met both limits)')
             return
     print(f'{backend.name}.max_sustained_rate_hz: below {1.0 / SWEEP_PERIODS_S[-1]:g} (none of '
-          f'{", ".join(f"{p * 1e3:g} ms" for p in SWEEP_PERIODS_S)} met the limits)')
+          f'{", ".join(f"{p * 1e3:g} ms" for p in SWEEP_PERIODS_S)} met both limits)')
+    print(f'{backend.name}.max_rate_within_miss_limit_hz: '
+          + ('none tried' if misses_met is None else f'{1.0 / misses_met:g}')
+          + ' (misses <= 0.1 % alone, the p99 limit aside)')
 
 
 def main() -> int:
