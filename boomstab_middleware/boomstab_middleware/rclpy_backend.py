@@ -27,7 +27,7 @@ from rcl_interfaces.msg import (  # type: ignore[import-not-found]
     ParameterDescriptor,
     SetParametersResult,
 )
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from boomstab_middleware.descriptors import ParamSpec
@@ -61,8 +61,6 @@ def message_type(name: str) -> type[Any]:
 
 class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
     """rclpy Node accepting the seam's QoS profiles and description strings."""
-
-    _own_executor: SingleThreadedExecutor | None = None  # spin_once's, made on first use
 
     def create_publisher(self, msg_type: Any, topic: str, qos: Any, **kwargs: Any) -> Any:
         """rclpy's, with a seam QoS profile."""
@@ -98,21 +96,9 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
         return True
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
-        """One ready callback, as rclpy.spin_once, on an executor this node keeps.
-
-        rclpy.spin_once(node) adds the node to the global executor and removes it again on
-        every call, so each call builds the executor's wait set afresh (and wakes it with a
-        guard condition) for one callback; an executor of the node's own keeps its wait-set
-        generator across calls with the same timeout. Returns quietly once the context shut
-        down.
-        """
-        executor = self._own_executor
-        if executor is None:
-            executor = self._own_executor = SingleThreadedExecutor(context=self.context)
-        if self.executor is not executor:
-            executor.add_node(self)
+        """rclpy.spin_once on this node (returns quietly once the context shut down)."""
         with contextlib.suppress(ExternalShutdownException):
-            executor.spin_once(timeout_sec=timeout_sec)
+            rclpy.spin_once(self, timeout_sec=timeout_sec)
 
     def ok(self) -> bool:
         """rclpy.ok for this node's context."""
