@@ -21,8 +21,8 @@ or 400 periods where those are longer) at longer control periods (plant and cont
 <= 0.1 %, p99 < 1 ms), and the highest that met the miss limit alone.
 
 Default: the first 6 s of the paper scenario (the extension start at 2 s and its stop at 5 s),
-no sweep: about 1 min per backend on the idle 2-core machine, 2 min under load; ``--full``
-runs all 15 s; ``--sweep`` adds up to 4 runs per backend (1-3 min).
+no sweep: 139-148 s for both backends measured on the shared 2-core machine at load average
+6-9; ``--full`` runs all 15 s; ``--sweep`` adds 4 runs per backend (1-2 min each backend).
 
 Usage: python bench/bench_realtime.py [--full | --duration S] [--backends dds,rclpy]
        [--ros-python PATH] [--sweep] [--profile plant_node] [--rounds N]
