@@ -114,6 +114,41 @@ def bench_seam(node: DdsNode, rounds: int, ping: str, pong: str) -> list[float]:
     return times[1:]
 
 
+def measure_latencies(rounds: int, domain: int, *,
+                      kinds: tuple[str, ...] = ('raw', 'seam', 'ring3')) -> dict[str, list[float]]:
+    """Round-trip times (s) of each kind (raw, seam, ring3), measured now in this process.
+
+    raw and seam are two hops (ping, pong); ring3 is three one-hop latencies of the seam around
+    three processes (a lockstep step's plant -> estimator -> controller -> plant).
+    Importable: ``bench_lockstep.py`` measures its baseline with it in the same run.
+    """
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain)}
+    context = DdsContext(domain_id=domain)
+    results: dict[str, list[float]] = {}
+    for kind in ('raw', 'seam'):
+        if kind not in kinds:
+            continue
+        echo = subprocess.Popen([sys.executable, __file__, '--echo', kind, '--domain',
+                                 str(domain)], env=env)
+        if kind == 'raw':
+            results[kind] = bench_raw(context, rounds)
+        else:
+            results[kind] = bench_seam(DdsNode('pinger', context=context), rounds,
+                                       '/ping', '/pong')
+        echo.wait(timeout=30)
+    if 'ring3' in kinds:
+        # three processes in a ring, as a lockstep step: plant -> estimator -> controller -> plant
+        relays = [subprocess.Popen([sys.executable, __file__, '--echo', 'seam', '--domain',
+                                    str(domain), '--topics', src, dst], env=env)
+                  for src, dst in (('/ring_a', '/ring_b'), ('/ring_b', '/ring_c'))]
+        results['ring3'] = bench_seam(DdsNode('ring_plant', context=context), rounds,
+                                      '/ring_a', '/ring_c')
+        for relay in relays:
+            relay.wait(timeout=30)
+    context.close()
+    return results
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument('--rounds', type=int, default=2000)
@@ -128,28 +163,7 @@ def main() -> int:
         seam_echo(options.domain, *options.topics)
         return 0
 
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(options.domain)}
-    context = DdsContext(domain_id=options.domain)
-    results: dict[str, list[float]] = {}
-    for kind in ('raw', 'seam'):
-        echo = subprocess.Popen([sys.executable, __file__, '--echo', kind, '--domain',
-                                 str(options.domain)], env=env)
-        if kind == 'raw':
-            results[kind] = bench_raw(context, options.rounds)
-        else:
-            results[kind] = bench_seam(DdsNode('pinger', context=context), options.rounds,
-                                       '/ping', '/pong')
-        echo.wait(timeout=30)
-    # three processes in a ring, as a lockstep step: plant -> estimator -> controller -> plant
-    relays = [subprocess.Popen([sys.executable, __file__, '--echo', 'seam', '--domain',
-                                str(options.domain), '--topics', src, dst], env=env)
-              for src, dst in (('/ring_a', '/ring_b'), ('/ring_b', '/ring_c'))]
-    results['ring3'] = bench_seam(DdsNode('ring_plant', context=context), options.rounds,
-                                  '/ring_a', '/ring_c')
-    for relay in relays:
-        relay.wait(timeout=30)
-    context.close()
-
+    results = measure_latencies(options.rounds, options.domain)
     print(f'ping-pong round trip, {options.rounds} rounds, ValveCommand, loopback')
     for kind, times in results.items():
         micro = [t * 1e6 for t in times]

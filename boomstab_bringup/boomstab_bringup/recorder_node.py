@@ -13,12 +13,10 @@ A node on the middleware seam like the others, in its own process::
   wall time, so a SIGKILL loses at most that (``boomstab reindex`` recovers the rest).
 - Bag time of a message: its ``header.stamp`` (or ``clock`` for rosgraph_msgs/Clock), i.e.
   simulation time, so a lockstep bag is deterministic; the node clock for unstamped types.
-- On the DDS backend the received sample is not decoded at all: the recorder gives its message
-  classes a ``deserialize`` that keeps the serialized sample as it came off the wire (the
-  reader hands every sample to ``deserialize``), and reads the stamp straight from the CDR
-  bytes: about 52 instead of 64 us of CPU per message (measured; it used to decode and re-encode
-  each one). On rclpy the subscriptions are created with ``raw=True`` (rclpy's own option), so the
-  recorder gets the serialized message as rosbag2 does (not exercised here: no ROS 2).
+- The received sample is not decoded at all: the subscriptions are created with ``raw=True``
+  (rclpy's own option, which the DDS backend offers too), so the recorder gets the serialized
+  message as it came off the wire, as rosbag2 does, and reads the stamp straight from the CDR
+  bytes.
 - Start-up: the ``recorder/progress`` publisher is created only once every subscription has
   matched its publishers (``publishers=N`` in the spec) and ``match_grace_s`` more have passed
   (so the publishers have seen the recorder's readers too), or after ``match_timeout_s``. The
@@ -54,7 +52,6 @@ from boomstab_middleware import (
     History,
     QosProfile,
     Reliability,
-    backend_name,
     message_type,
     run_node,
     stamp_to_nanoseconds,
@@ -70,23 +67,7 @@ READY_STAMP_NS = -1  # progress before the first step: "subscribed and matched, 
 _PROGRESS_QOS = QosProfile(depth=10)  # reliable, volatile, keep last 10 (ROS default)
 
 
-_RAW_ATTRIBUTE = '_boomstab_wire_cdr'
 _STAMP = {0x00: struct.Struct('>iI'), 0x01: struct.Struct('<iI')}  # CDR_BE / CDR_LE: sec, nsec
-
-
-def _keep_wire_bytes(cls: Any, *args: Any, **kwargs: Any) -> Any:
-    """A ``deserialize`` that keeps the serialized sample instead of decoding it."""
-    sample = cls.__new__(cls)
-    setattr(sample, _RAW_ATTRIBUTE, bytes(args[0] if args else kwargs['data']))
-    return sample
-
-
-def _receive_raw(msg_class: Any) -> bool:
-    """Make a DDS backend message class hand over wire bytes; False where that is not possible."""
-    if backend_name() != 'dds' or not callable(getattr(msg_class, 'deserialize', None)):
-        return False
-    msg_class.deserialize = classmethod(_keep_wire_bytes)
-    return True
 
 
 def _stamp_reader(typestore: Any, msgtype: str) -> Callable[[bytes], int] | None:
@@ -195,28 +176,23 @@ class Recorder:
             reliability=Reliability.RELIABLE if spec.reliable else Reliability.BEST_EFFORT,
             history=History.KEEP_ALL)
         msg_class = message_type(spec.msgtype)
-        if backend_name() == 'rclpy':  # rclpy hands over the serialized message itself
-            subscription = self.node.create_subscription(
-                msg_class, spec.name, self._writer_for(topic, spec, raw=True), reader_qos,
-                raw=True)
-        else:
-            raw = _receive_raw(msg_class)
-            subscription = self.node.create_subscription(
-                msg_class, spec.name, self._writer_for(topic, spec, raw=raw), reader_qos)
+        # Both backends hand over the serialized message itself (raw=True, rclpy's option).
+        subscription = self.node.create_subscription(
+            msg_class, spec.name, self._writer_for(topic, spec), reader_qos, raw=True)
         self._subscriptions.append((spec, subscription))
         if spec.step:
             self._step_topics.append(topic)
 
-    def _writer_for(self, topic: str, spec: TopicSpec, *, raw: bool) -> Callable[[Any], None]:
+    def _writer_for(self, topic: str, spec: TopicSpec) -> Callable[[Any], None]:
         msgtype = spec.msgtype
         step = spec.step
         read_stamp = _stamp_reader(self._typestore, msgtype)
 
         def on_message(msg: Any) -> None:
-            if isinstance(msg, (bytes, bytearray, memoryview)):  # rclpy, raw=True
+            if isinstance(msg, (bytes, bytearray, memoryview)):  # raw=True
                 cdr: bytes | None = bytes(msg)
             else:
-                cdr = getattr(msg, _RAW_ATTRIBUTE, None) if raw else None
+                cdr = None
             if cdr is not None:
                 stamp_ns = read_stamp(cdr) if read_stamp is not None else None
             else:

@@ -155,9 +155,9 @@ class NodeLike(Protocol):
 
     def create_subscription(
         self, msg_type: type[Any], topic: str, callback: Callable[[Any], None],
-        qos: QosProfile | int,
+        qos: QosProfile | int, *, raw: bool = False,
     ) -> SubscriptionLike:
-        """A subscription calling ``callback(msg)`` from spin."""
+        """A subscription calling ``callback(msg)`` from spin (``raw``: the CDR bytes)."""
 
     def create_timer(self, timer_period_sec: float, callback: Callable[[], None]) -> TimerLike:
         """A periodic timer on the node clock."""

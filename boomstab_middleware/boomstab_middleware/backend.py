@@ -12,7 +12,9 @@ import importlib.util
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from types import FrameType
 from typing import Any
 
@@ -21,9 +23,11 @@ from boomstab_middleware.names import RosNameError
 from boomstab_middleware.parameters import ParameterError
 from boomstab_middleware.paramfile import ConfigError
 
-__all__ = ['BACKENDS', 'backend_name', 'message_type', 'run_node']
+__all__ = ['BACKENDS', 'PROFILE_DIR_ENV', 'backend_name', 'message_type', 'run_node']
 
 BACKENDS = ('rclpy', 'dds')
+PROFILE_DIR_ENV = 'BOOMSTAB_PROFILE_DIR'  # set: each node's run is profiled (cProfile, CPU time)
+
 
 
 @functools.cache
@@ -102,12 +106,28 @@ def _run_app(node: Any, node_factory: Callable[[Any], Any]) -> int:
         print(f'{node.get_name()}: error: {exc}', file=sys.stderr)
         return 2
     runner = getattr(app, 'run', None)
+    profile_dir = os.environ.get(PROFILE_DIR_ENV, '').strip()
+    profiler = None
+    if profile_dir:  # bench/bench_lockstep.py --profile: CPU time per function of the run
+        import cProfile  # noqa: PLC0415
+
+        profiler = cProfile.Profile(time.process_time)
+        profiler.enable()
+    cpu_start = time.process_time()
     try:
         if callable(runner):
             return int(runner() or 0)
         node.spin()
     except KeyboardInterrupt:
         pass
+    finally:
+        # For bench/bench_lockstep.py: the CPU time of the run, every thread (DDS's too).
+        print(f'{node.get_name()}: cpu {time.process_time() - cpu_start:.3f} s in run',
+              file=sys.stderr, flush=True)
+        if profiler is not None:
+            profiler.disable()
+            Path(profile_dir).mkdir(parents=True, exist_ok=True)
+            profiler.dump_stats(str(Path(profile_dir) / f'{node.get_name()}.prof'))
     return 0
 
 

@@ -22,6 +22,7 @@ process; each :class:`DdsNode` has its own wait set and runs its callbacks in ``
 
 from __future__ import annotations
 
+import ctypes
 import enum
 import logging
 import math
@@ -32,7 +33,9 @@ import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import (
+    DDSException,
     GuardCondition,
     InstanceState,
     Policy,
@@ -59,6 +62,7 @@ from boomstab_middleware.args import RosArgs, parse_ros_args
 from boomstab_middleware.cyclone_uri import UserConfigError, read_user_config
 from boomstab_middleware.dds_types import message_class
 from boomstab_middleware.descriptors import ParamSpec
+from boomstab_middleware.fastcdr import decoder, encoder
 from boomstab_middleware.names import (
     dds_topic_name,
     expand_topic_name,
@@ -103,6 +107,7 @@ DISCOVERY_TYPE = 'rmw_dds_common/msg/ParticipantEntitiesInfo'
 MAX_DOMAIN_ID = 232  # rcl's limit: the RTPS port mapping overflows 16 bits above it
 _WAIT_SLICE_NS = 100_000_000  # [ns] longest blocking wait, so signal handlers get to run
 _TAKE_BATCH = 256  # samples taken per reader per wake-up
+_ANY_SAMPLE = SampleState.Any | ViewState.Any | InstanceState.Any  # take's default mask
 
 
 class MiddlewareError(RuntimeError):
@@ -519,6 +524,8 @@ class DdsPublisher:
         self.topic_name = topic
         self.qos = qos
         self._writer = _endpoint(DataWriter, node.context, msg_type, topic, qos)
+        self._writer_ref = self._writer._ref
+        self._encode = encoder(msg_type.__msgtype__)  # None: cyclonedds' own serializer
         self.gid = _gid(self._writer)
 
     def publish(self, msg: Any) -> None:
@@ -533,12 +540,24 @@ class DdsPublisher:
             raise TypeError(
                 f"publisher on '{self.topic_name}' sends {self.msg_type.__msgtype__}, "
                 f'got {type(msg).__name__}')
-        try:
-            self._writer.write(msg)
-        except Exception as exc:  # cyclonedds raises a bare Exception for unencodable fields
-            raise ValueError(
-                f"cannot publish {self.msg_type.__msgtype__} on '{self.topic_name}': {exc}"
-            ) from exc
+        data = None
+        if self._encode is not None:
+            try:
+                data = self._encode(msg)  # the bytes DataWriter.write would send (fastcdr)
+            except Exception:  # cyclonedds' serializer says which field (below)
+                data = None
+        if data is None:
+            try:
+                self._writer.write(msg)
+            except Exception as exc:  # cyclonedds raises a bare Exception for unencodable fields
+                raise ValueError(
+                    f"cannot publish {self.msg_type.__msgtype__} on '{self.topic_name}': {exc}"
+                ) from exc
+            return
+        status = ddspy_write(self._writer_ref, data)
+        if status < 0:
+            raise MiddlewareError(f"cannot publish on '{self.topic_name}': "
+                                  f'{DDSException(status, "write")}')
 
     def get_subscription_count(self) -> int:
         """Matched readers (any vendor) right now."""
@@ -550,13 +569,16 @@ class DdsSubscription:
 
     def __init__(
         self, node: DdsNode, msg_type: type[Any], topic: str,
-        callback: Callable[[Any], None], qos: QosProfile,
+        callback: Callable[[Any], None], qos: QosProfile, *, raw: bool = False,
     ) -> None:
         self.msg_type = msg_type
         self.topic_name = topic
         self.qos = qos
         self.callback = callback
+        self.raw = raw
         self._reader = _endpoint(DataReader, node.context, msg_type, topic, qos)
+        self._reader_ref = self._reader._ref
+        self._decode = decoder(msg_type.__msgtype__)  # None: cyclonedds' own deserializer
         self.condition = ReadCondition(
             self._reader, SampleState.NotRead | ViewState.Any | InstanceState.Any)
         self.gid = _gid(self._reader)
@@ -566,12 +588,36 @@ class DdsSubscription:
         return len(_matched(self._reader.get_matched_publications))
 
     def take(self) -> list[Any]:
-        """Take every valid sample waiting (without calling the callback)."""
+        """Take every valid sample waiting (without calling the callback).
+
+        Decoded with :mod:`boomstab_middleware.fastcdr` where the type allows (else cyclonedds'
+        ``DataReader.take``), each with its ``sample_info`` as cyclonedds sets it; with
+        ``raw`` the serialized samples as ``bytes`` (CDR with its encapsulation header, as
+        rclpy's ``raw=True`` gives them).
+        """
         samples: list[Any] = []
+        decode = self._decode
         while True:
-            batch = self._reader.take(N=_TAKE_BATCH)
-            samples.extend(s for s in batch if isinstance(s, self.msg_type))
-            if len(batch) < _TAKE_BATCH:
+            if decode is None and not self.raw:
+                batch = self._reader.take(N=_TAKE_BATCH)
+                samples.extend(s for s in batch if isinstance(s, self.msg_type))
+                if len(batch) < _TAKE_BATCH:
+                    return samples
+                continue
+            taken = ddspy_take(self._reader_ref, _ANY_SAMPLE, _TAKE_BATCH)
+            if isinstance(taken, int):
+                raise MiddlewareError(f"cannot take from '{self.topic_name}': "
+                                      f'{DDSException(taken, "take")}')
+            for data, info in taken:
+                if not info.valid_data:
+                    continue  # a dispose or unregister: no sample (cyclonedds' InvalidSample)
+                if self.raw or decode is None:
+                    samples.append(data)
+                    continue
+                sample = decode(data)
+                sample.sample_info = info
+                samples.append(sample)
+            if len(taken) < _TAKE_BATCH:
                 return samples
 
     def dispatch(self) -> int:
@@ -710,6 +756,11 @@ class DdsNode:
         self._waitset = WaitSet(self.context.participant)
         self._wakeup = GuardCondition(self.context.participant)
         self._waitset.attach(self._wakeup)
+        # The waitset reports which conditions triggered by their attach values (addresses
+        # cyclonedds' WaitSet.attach chose): subscription by attach value, and the array the
+        # wait fills (rebuilt when a subscription is added).
+        self._by_attach: dict[int, DdsSubscription] = {}
+        self._triggered = (ctypes.c_void_p * 1)()
         self._shutdown = False
         self._destroyed = False
         use_sim_time = self.declare_parameter(
@@ -804,18 +855,25 @@ class DdsNode:
 
     def create_subscription(
         self, msg_type: type[Any], topic: str, callback: Callable[[Any], None],
-        qos: QosProfile | int,
+        qos: QosProfile | int, *, raw: bool = False,
     ) -> DdsSubscription:
         """A subscription whose callback runs from :meth:`spin_once`.
+
+        ``raw``: the callback gets the serialized message (``bytes``, CDR with its 4-byte
+        encapsulation header) instead of a decoded one, as with rclpy's ``raw=True``.
 
         Raises:
             TypeError: ``msg_type`` is not a DDS-backend message class.
         """
         self._check_type(msg_type)
         subscription = DdsSubscription(self, msg_type, self.resolve_topic_name(topic), callback,
-                                       as_qos_profile(qos))
+                                       as_qos_profile(qos), raw=raw)
         self._subscriptions.append(subscription)
         self._waitset.attach(subscription.condition)
+        for entity, value in self._waitset.attached:
+            if entity is subscription.condition:
+                self._by_attach[ctypes.addressof(value)] = subscription
+        self._triggered = (ctypes.c_void_p * len(self._waitset.attached))()
         self.context.publish_discovery_info()
         return subscription
 
@@ -879,9 +937,12 @@ class DdsNode:
                     wait_ns = min(wait_ns, due)
             if deadline is not None:
                 wait_ns = min(wait_ns, max(0, deadline - time.monotonic_ns()))
-            triggered = self._waitset.wait(wait_ns) if wait_ns > 0 else 0
             ran = 0
-            if triggered or wait_ns == 0:
+            if wait_ns > 0:
+                # Only the readers that have data are taken from (in creation order).
+                for subscription in self._wait(wait_ns):
+                    ran += subscription.dispatch()
+            else:
                 for subscription in list(self._subscriptions):
                     ran += subscription.dispatch()
             for timer in list(self._timers):
@@ -891,6 +952,19 @@ class DdsNode:
                 return
             if ran or (deadline is not None and time.monotonic_ns() >= deadline):
                 return
+
+    def _wait(self, wait_ns: int) -> list[DdsSubscription]:
+        """Wait up to ``wait_ns``; the subscriptions whose reader has unread samples."""
+        triggered = self._triggered
+        waitset = self._waitset
+        count = waitset._waitset_wait(waitset._ref, triggered, len(triggered), wait_ns)
+        if count < 0:
+            raise MiddlewareError(f'waitset wait failed: {DDSException(count, "wait")}')
+        if count == 0:
+            return []
+        ready = {self._by_attach.get(triggered[i] or 0) for i in range(min(count,
+                                                                         len(triggered)))}
+        return [sub for sub in self._subscriptions if sub in ready]
 
     def spin(self) -> None:
         """Run callbacks until :meth:`shutdown` (or a signal through ``run_node``)."""

@@ -27,7 +27,7 @@ from rcl_interfaces.msg import (  # type: ignore[import-not-found]
     ParameterDescriptor,
     SetParametersResult,
 )
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from boomstab_middleware.descriptors import ParamSpec
@@ -60,7 +60,24 @@ def message_type(name: str) -> type[Any]:
 
 
 class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
-    """rclpy Node accepting the seam's QoS profiles and description strings."""
+    """rclpy Node accepting the seam's QoS profiles and description strings.
+
+    ``spin_once``/``spin`` run on an executor of the node's own, to which it is added once:
+    ``rclpy.spin_once(node)`` adds the node to the global executor and removes it again on every
+    call, which rebuilds the executor's wait set each time and drops the callbacks a single wait
+    found ready but the call did not run (measured by bench/bench_lockstep.py --profile).
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._own_executor = SingleThreadedExecutor(context=self.context)
+        self._own_executor.add_node(self)
+
+    def _executor(self) -> Any:
+        """The node's executor (added back if another executor took the node meanwhile)."""
+        if self.executor is not self._own_executor:
+            self._own_executor.add_node(self)
+        return self._own_executor
 
     def create_publisher(self, msg_type: Any, topic: str, qos: Any, **kwargs: Any) -> Any:
         """rclpy's, with a seam QoS profile."""
@@ -96,9 +113,9 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
         return True
 
     def spin_once(self, timeout_sec: float | None = None) -> None:
-        """rclpy.spin_once on this node (returns quietly once the context shut down)."""
+        """One callback, or wait up to ``timeout_sec`` (returns quietly once shut down)."""
         with contextlib.suppress(ExternalShutdownException):
-            rclpy.spin_once(self, timeout_sec=timeout_sec)
+            self._executor().spin_once(timeout_sec=timeout_sec)
 
     def ok(self) -> bool:
         """rclpy.ok for this node's context."""
@@ -109,9 +126,15 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
         rclpy.shutdown(context=self.context)
 
     def spin(self) -> None:
-        """rclpy.spin until the context shuts down (SIGINT/SIGTERM)."""
+        """Spin until the context shuts down (SIGINT/SIGTERM)."""
         with contextlib.suppress(ExternalShutdownException):
-            rclpy.spin(self)
+            self._executor().spin()
+
+    def destroy_node(self) -> None:
+        """rclpy's, after leaving the node's executor."""
+        self._own_executor.remove_node(self)
+        self._own_executor.shutdown(timeout_sec=0)
+        super().destroy_node()
 
 
 def descriptor_of(spec: ParamSpec, value: Any) -> Any:
