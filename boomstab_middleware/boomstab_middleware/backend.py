@@ -29,7 +29,6 @@ BACKENDS = ('rclpy', 'dds')
 PROFILE_DIR_ENV = 'BOOMSTAB_PROFILE_DIR'  # set: each node's run is profiled (cProfile, CPU time)
 
 
-
 @functools.cache
 def backend_name() -> str:
     """'rclpy' or 'dds' (decided once per process).
@@ -54,13 +53,23 @@ def message_type(name: str) -> type[Any]:
 
     rclpy: the rosidl-generated class; DDS: the class generated from the .msg definition.
     """
-    if backend_name() == 'rclpy':
+    backend = backend_name()
+    found = _MESSAGE_TYPES.get((backend, name))  # nodes ask once per message they build
+    if found is not None:
+        return found
+    if backend == 'rclpy':
         from boomstab_middleware import rclpy_backend  # noqa: PLC0415 - needs rclpy
 
-        return rclpy_backend.message_type(name)
-    from boomstab_middleware.dds_types import message_class  # noqa: PLC0415 - needs cyclonedds
+        found = rclpy_backend.message_type(name)
+    else:
+        from boomstab_middleware.dds_types import message_class  # noqa: PLC0415 - cyclonedds
 
-    return message_class(name)
+        found = message_class(name)
+    _MESSAGE_TYPES[backend, name] = found
+    return found
+
+
+_MESSAGE_TYPES: dict[tuple[str, str], type[Any]] = {}
 
 
 def run_node(

@@ -142,3 +142,31 @@ def test_reindex_errors_name_the_file(tmp_path: Path) -> None:
     (bad / 'bad.mcap').write_bytes(b'not an mcap at all')
     with pytest.raises(BagRecoveryError, match=r'bad\.mcap: not an MCAP file'):
         reindex_bag(bad)
+
+
+def test_packed_message_write_gives_the_file_rosbags_writes(tmp_path: Path) -> None:
+    """BagRecorder's packed write: the same .mcap bytes as rosbags' Writer.write calls."""
+    import random as _random  # noqa: PLC0415
+
+    from boomstab_bringup.recording import BagRecorder as _BagRecorder  # noqa: PLC0415
+    from boomstab_middleware.typestore import get_typestore as _typestore  # noqa: PLC0415
+
+    rng = _random.Random(3)
+    messages = [(rng.choice(('/a', '/b', '/c')), 1_000_000 * k + rng.randrange(0, 999),
+                 bytes(rng.randrange(0, 256) for _ in range(rng.randrange(4, 3000))))
+                for k in range(3000)]  # > 1 MiB: the size limit closes chunks too
+    files = []
+    for fast in (True, False):
+        bag = tmp_path / ('packed' if fast else 'rosbags') / 'bag'  # the name is in the files
+        bag.parent.mkdir()
+        recorder = _BagRecorder(bag, typestore=_typestore(), flush_period_s=0.25)
+        assert recorder.fast
+        recorder.fast = fast
+        for topic in ('/a', '/b', '/c'):
+            recorder.add_topic(topic, 'std_msgs/msg/String')
+        for topic, stamp, data in messages:
+            recorder.write(topic, stamp, data)
+        recorder.close()
+        (mcap,) = bag.glob('*.mcap')
+        files.append((mcap.read_bytes(), (bag / 'metadata.yaml').read_text()))
+    assert files[0] == files[1]

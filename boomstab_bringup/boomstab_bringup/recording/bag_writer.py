@@ -10,6 +10,7 @@ bounded by one chunk and a killed recording loses at most that period; ``boomsta
 from __future__ import annotations
 
 import logging
+import struct
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -28,6 +29,12 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 __all__ = ['QOS_RELIABLE_DEFAULT', 'QOS_SENSOR_DATA', 'BagRecorder', 'qos_profile']
 
 _LOG = logging.getLogger(__name__)
+# MCAP Message record (opcode 0x05): record length, channel id, sequence, log time, publish time
+# (what rosbags' McapWriter.write writes field by field, packed at once here).
+_MESSAGE_RECORD = struct.Struct('<BQHIQQ')
+_MESSAGE_OPCODE = 0x05
+_MESSAGE_FIELDS = 22  # [bytes] channel id 2 + sequence 4 + log time 8 + publish time 8
+_CHUNK_LIMIT = 2**20  # [bytes] rosbags' McapWriter closes a chunk beyond this
 _INFINITE = QosTime(sec=0x7FFFFFFF, nsec=0xFFFFFFFF)  # rmw's "infinite" duration, as rosbag2
 
 
@@ -67,6 +74,12 @@ class BagRecorder:
         self._flush_period_ns = round(flush_period_s * 1e9)
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
+        # The packed message write where the writer is the rosbags 0.11 MCAP one it mirrors.
+        storage: Any = self._writer.storage
+        self.fast = (all(hasattr(storage, name) for name in (
+            'chunk', 'channel_stats', 'close_chunk', 'message_start_time'))
+            and getattr(getattr(self._writer, 'compression_mode', None), 'name', '') == 'NONE'
+            and hasattr(self._writer, 'counts'))
         self._connections: dict[str, Any] = {}
         self._last_flush_ns: int | None = None
         self.counts: Counter[str] = Counter()
@@ -99,13 +112,41 @@ class BagRecorder:
         connection = self._connections.get(topic)
         if connection is None:
             raise KeyError(f'{topic}: not registered with add_topic()')
-        self._writer.write(connection, timestamp_ns, cdr)
+        if self.fast:
+            self._write_message(connection.id, timestamp_ns, cdr)
+        else:
+            self._writer.write(connection, timestamp_ns, cdr)
         self.counts[topic] += 1
         if self._last_flush_ns is None:
             self._last_flush_ns = timestamp_ns
         elif timestamp_ns - self._last_flush_ns >= self._flush_period_ns:
             self.flush()
             self._last_flush_ns = timestamp_ns
+
+    def _write_message(self, channel: int, timestamp_ns: int, cdr: bytes | memoryview) -> None:
+        """What rosbags 0.11 writes (``Writer.write`` + ``McapWriter.write``), in one pack.
+
+        No compression (the recorder's bags have none); ``tests/recording/test_recording.py``
+        compares the files this writes with those of rosbags' own calls byte for byte.
+        """
+        writer: Any = self._writer
+        storage: Any = writer.storage
+        storage.message_start_time = min(timestamp_ns, storage.message_start_time)
+        storage.message_end_time = max(timestamp_ns, storage.message_end_time)
+        storage.channel_stats[channel] += 1
+        chunk = storage.chunk
+        chunk.message_start_time = min(timestamp_ns, chunk.message_start_time)
+        chunk.message_end_time = max(timestamp_ns, chunk.message_end_time)
+        bio = chunk.bio
+        chunk.msgs[channel].append((timestamp_ns, bio.tell()))
+        bio.write(_MESSAGE_RECORD.pack(_MESSAGE_OPCODE, _MESSAGE_FIELDS + len(cdr), channel, 0,
+                                       timestamp_ns, timestamp_ns))
+        bio.write(cdr)
+        if bio.tell() > _CHUNK_LIMIT:
+            storage.close_chunk()
+        writer.counts[channel] += 1
+        writer.min_timestamp = min(timestamp_ns, writer.min_timestamp)
+        writer.max_timestamp = max(timestamp_ns, writer.max_timestamp)
 
     def flush(self) -> None:
         """Write the open chunk to disk now (so a crash cannot lose it); no-op once closed."""
