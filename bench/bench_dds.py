@@ -32,6 +32,7 @@ from cyclonedds.sub import DataReader
 
 from boomstab_middleware import DEFAULT_QOS, message_type
 from boomstab_middleware.dds_backend import DdsContext, DdsNode, dds_qos
+from boomstab_middleware.waiting import publish_until
 
 ValveCommand = message_type('boomstab_msgs/msg/ValveCommand')
 
@@ -104,6 +105,13 @@ def bench_seam(node: DdsNode, rounds: int, ping: str, pong: str) -> list[float]:
     def answered(count: int) -> Callable[[], bool]:
         return lambda: len(answers) >= count
 
+    # Warm-up (not timed), resent until answered: in a ring, the relays' own link may not have
+    # matched yet when this one has, and a sample sent before is lost (every later round
+    # would then wait for the answer one behind, 5 s each).
+    publish_until(node, pub, ValveCommand(command=0.0, source=1), answered(1),
+                  resend_sec=0.5, timeout_sec=20.0)
+    node.spin_until(lambda: False, timeout_sec=0.5)  # the answers of any resend, dropped
+    answers.clear()
     times = []
     for k in range(rounds + 1):
         start = time.perf_counter()
