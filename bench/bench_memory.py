@@ -36,7 +36,8 @@ from procwatch import ProcessWatch  # noqa: E402
 
 TARGET_RATIO = 1.10  # [1] issue 13 target 6: peak at the end within 10 % of the peak at 1 minute
 TARGET_MINUTES = 10.0  # [min] of plant time the target is stated for
-DEFAULT_MINUTES = 2.0  # [min] default span: the bench finishes in under 4 min on this machine
+DEFAULT_MINUTES = 1.5  # [min] default span, for < 4 min on this machine idle (issue 13 measured
+#                        the loop at 0.41x real time idle before this bench; 0.12x under load 8-17)
 FIRST_MINUTE_S = 60.0  # [s] of plant time: "at 1 minute"
 _PROGRESS = re.compile(r'progress t=(?P<t>[-0-9.e]+) ')
 
