@@ -62,6 +62,7 @@ def ros_python() -> tuple[str, str] | None:
 def backend_env(backend: str, prefix: str = '') -> dict[str, str]:
     """The environment of a bringup on ``backend`` with this tree's packages first."""
     env = {k: v for k, v in os.environ.items() if k != 'BOOMSTAB_MIDDLEWARE'}
+    env['BOOMSTAB_REPORT_CPU'] = '1'  # each node's 'cpu ... in run' line
     site = [str(p) for p in Path(prefix).glob('lib/python3*/site-packages')] if prefix else []
     env['PYTHONPATH'] = os.pathsep.join([*site, *(str(REPO / p) for p in PACKAGES)])
     if prefix:

@@ -23,10 +23,12 @@ from boomstab_middleware.names import RosNameError
 from boomstab_middleware.parameters import ParameterError
 from boomstab_middleware.paramfile import ConfigError
 
-__all__ = ['BACKENDS', 'PROFILE_DIR_ENV', 'backend_name', 'message_type', 'run_node']
+__all__ = ['BACKENDS', 'PROFILE_DIR_ENV', 'REPORT_CPU_ENV', 'backend_name', 'message_type',
+           'run_node']
 
 BACKENDS = ('rclpy', 'dds')
 PROFILE_DIR_ENV = 'BOOMSTAB_PROFILE_DIR'  # set: each node's run is profiled (cProfile, CPU time)
+REPORT_CPU_ENV = 'BOOMSTAB_REPORT_CPU'  # 1: each node prints the CPU time of its run at exit
 
 
 @functools.cache
@@ -130,9 +132,10 @@ def _run_app(node: Any, node_factory: Callable[[Any], Any]) -> int:
     except KeyboardInterrupt:
         pass
     finally:
-        # For bench/bench_lockstep.py: the CPU time of the run, every thread (DDS's too).
-        print(f'{node.get_name()}: cpu {time.process_time() - cpu_start:.3f} s in run',
-              file=sys.stderr, flush=True)
+        if os.environ.get(REPORT_CPU_ENV, '').strip() not in ('', '0'):
+            # For bench/bench_lockstep.py: the CPU time of the run, every thread (DDS's too).
+            print(f'{node.get_name()}: cpu {time.process_time() - cpu_start:.3f} s in run',
+                  file=sys.stderr, flush=True)
         if profiler is not None:
             profiler.disable()
             Path(profile_dir).mkdir(parents=True, exist_ok=True)
