@@ -12,7 +12,9 @@ import importlib.util
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from types import FrameType
 from typing import Any
 
@@ -21,9 +23,12 @@ from boomstab_middleware.names import RosNameError
 from boomstab_middleware.parameters import ParameterError
 from boomstab_middleware.paramfile import ConfigError
 
-__all__ = ['BACKENDS', 'backend_name', 'message_type', 'run_node']
+__all__ = ['BACKENDS', 'PROFILE_DIR_ENV', 'REPORT_CPU_ENV', 'backend_name', 'message_type',
+           'run_node']
 
 BACKENDS = ('rclpy', 'dds')
+PROFILE_DIR_ENV = 'BOOMSTAB_PROFILE_DIR'  # set: each node's run is profiled (cProfile, CPU time)
+REPORT_CPU_ENV = 'BOOMSTAB_REPORT_CPU'  # 1: each node prints the CPU time of its run at exit
 
 
 @functools.cache
@@ -53,13 +58,23 @@ def message_type(name: str) -> type[Any]:
     Cached per name (the backend is decided once per process): the nodes build every message
     through it, and an uncached look-up (an import and a name split) cost 3-5 us a message.
     """
-    if backend_name() == 'rclpy':
+    backend = backend_name()
+    found = _MESSAGE_TYPES.get((backend, name))  # nodes ask once per message they build
+    if found is not None:
+        return found
+    if backend == 'rclpy':
         from boomstab_middleware import rclpy_backend  # noqa: PLC0415 - needs rclpy
 
-        return rclpy_backend.message_type(name)
-    from boomstab_middleware.dds_types import message_class  # noqa: PLC0415 - needs cyclonedds
+        found = rclpy_backend.message_type(name)
+    else:
+        from boomstab_middleware.dds_types import message_class  # noqa: PLC0415 - cyclonedds
 
-    return message_class(name)
+        found = message_class(name)
+    _MESSAGE_TYPES[backend, name] = found
+    return found
+
+
+_MESSAGE_TYPES: dict[tuple[str, str], type[Any]] = {}
 
 
 def run_node(
@@ -105,12 +120,29 @@ def _run_app(node: Any, node_factory: Callable[[Any], Any]) -> int:
         print(f'{node.get_name()}: error: {exc}', file=sys.stderr)
         return 2
     runner = getattr(app, 'run', None)
+    profile_dir = os.environ.get(PROFILE_DIR_ENV, '').strip()
+    profiler = None
+    if profile_dir:  # bench/bench_lockstep.py --profile: CPU time per function of the run
+        import cProfile  # noqa: PLC0415
+
+        profiler = cProfile.Profile(time.process_time)
+        profiler.enable()
+    cpu_start = time.process_time()
     try:
         if callable(runner):
             return int(runner() or 0)
         node.spin()
     except KeyboardInterrupt:
         pass
+    finally:
+        if os.environ.get(REPORT_CPU_ENV, '').strip() not in ('', '0'):
+            # For bench/bench_lockstep.py: the CPU time of the run, every thread (DDS's too).
+            print(f'{node.get_name()}: cpu {time.process_time() - cpu_start:.3f} s in run',
+                  file=sys.stderr, flush=True)
+        if profiler is not None:
+            profiler.disable()
+            Path(profile_dir).mkdir(parents=True, exist_ok=True)
+            profiler.dump_stats(str(Path(profile_dir) / f'{node.get_name()}.prof'))
     return 0
 
 
