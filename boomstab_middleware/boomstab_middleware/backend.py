@@ -50,13 +50,12 @@ def backend_name() -> str:
     return 'rclpy' if has_rclpy else 'dds'
 
 
-@functools.cache
 def message_type(name: str) -> type[Any]:
     """The message class of the active backend for ``pkg/msg/Name``.
 
     rclpy: the rosidl-generated class; DDS: the class generated from the .msg definition.
-    Cached per name (the backend is decided once per process): the nodes build every message
-    through it, and an uncached look-up (an import and a name split) cost 3-5 us a message.
+    Cached per backend and name: the nodes build every message through it, and an uncached
+    look-up (an import and a name split) cost 3-5 us a message.
     """
     backend = backend_name()
     found = _MESSAGE_TYPES.get((backend, name))  # nodes ask once per message they build
