@@ -367,12 +367,20 @@ class ControllerNode:
         wait = 1 if self.options.lockstep else 0  # a rig needs no estimator to start
         return serve_in_stages(
             self.node, timeout_sec=self.options.match_timeout_s, process=self.process,
+            on_serving=self._start_estimate_clock,
             stages=(lambda: [(self.pub_valve, self.options.valve_command_subscribers)],
                     lambda: [(self.node.create_subscription(
                         message_type('boomstab_msgs/msg/Estimate'), 'estimate',
                         self._on_estimate, DEFAULT_QOS), wait)],
                     # a rig's joystick too: its first samples must not be dropped
                     lambda: self._subscribe_operator_and_pressures(wait)))
+
+    def _start_estimate_clock(self) -> None:
+        """Real time: the wait for estimates starts when serving does.
+
+        Not at construction: the start-up's waits for matches are no estimate timeout.
+        """
+        self._estimate_seen = time.monotonic()
 
     def _subscribe_operator_and_pressures(self, wait: int) -> list[tuple[Any, int]]:
         """operator/command (waited for: 1 publisher) and the two work-port readings.

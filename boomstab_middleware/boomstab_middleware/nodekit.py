@@ -445,6 +445,7 @@ def serve_in_stages(
     stages: Sequence[Callable[[], Iterable[tuple[Any, int]]]],
     timeout_sec: float,
     process: Callable[[], None],
+    on_serving: Callable[[], None] | None = None,
 ) -> int:
     """A lockstep node's start-up in stages, then spin and process until shutdown.
 
@@ -461,6 +462,7 @@ def serve_in_stages(
         stages: Callables run in order, each returning what to wait for.
         timeout_sec: Wall seconds to wait per stage.
         process: Called after every ``spin_once`` (at least every 10 ms) once started.
+        on_serving: Called once, when the start-up is done and serving begins.
 
     Returns:
         0 (after SIGINT/SIGTERM or shutdown).
@@ -475,6 +477,8 @@ def serve_in_stages(
             node.get_logger().warning(
                 f'carrying on without a full match after {timeout_sec} s: {", ".join(short)}')
     node.get_logger().info('start-up done: every stage matched, serving')
+    if on_serving is not None:
+        on_serving()
     while node.ok():
         node.spin_once(0.01)
         process()

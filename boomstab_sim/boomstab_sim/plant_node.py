@@ -168,6 +168,8 @@ class PlantNode:
         # Real time: deadline misses and command latencies (wall clock, time.monotonic).
         self.deadlines = DeadlineAccount(period_s=self.dt)  # used only when not lockstep
         self._inputs_published_s = 0.0  # wall time step k's pressures were published
+        if not options.lockstep:
+            self._warm_up()  # before any publisher exists: peers start serving after it
         fluid_pressure = message_type('sensor_msgs/msg/FluidPressure')
         valve_command = message_type('boomstab_msgs/msg/ValveCommand')
         clock = message_type('rosgraph_msgs/msg/Clock')
@@ -482,7 +484,6 @@ class PlantNode:
         accounted from its due time; after the last step the plant waits out its period, so
         every step published is a period counted, then prints the ``deadlines:`` line.
         """
-        self._warm_up()
         due = time.monotonic()
         try:
             for k in range(self.n_steps + 1):
@@ -504,11 +505,13 @@ class PlantNode:
                   file=sys.stderr, flush=True)
 
     def _warm_up(self) -> None:
-        """Real time: one step of a throwaway plant before the clock starts.
+        """Real time: one step of a throwaway plant before the node creates its publishers.
 
         The first ``advance`` of a process loads the compiled integrator (2.1 s of CPU in the
         profile of a 2 s run, docs/nodes.md); inside period 0 that stalled the loop and made
-        the first commands seconds late. The node's own plant is not touched.
+        the first commands seconds late. Done before any publisher exists, so that peers,
+        which wait for those publishers, start serving only after it. The node's own plant is
+        not touched.
         """
         Plant(self.scenario.plant_params(self.params), mass_scale=self.scenario.mass_scale,
               noise=self.scenario.noise, seed=self.scenario.seed).advance(CLOSED_CENTRE, self.dt)
