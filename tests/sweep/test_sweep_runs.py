@@ -68,7 +68,8 @@ def test_a_process_pool_gives_the_same_table(job: SweepJob,
 
 def test_a_dask_local_cluster_gives_the_same_table(job: SweepJob,
                                                    serial_rows: list[dict[str, Any]]) -> None:
-    distributed = pytest.importorskip('distributed')
+    import distributed  # noqa: PLC0415 (pinned in requirements.txt: missing is a failure)
+
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=None) as cluster:
         on_dask = run_sweep(job, N, scheduler=cluster.scheduler_address)
