@@ -16,6 +16,7 @@ import sys
 import time
 from pathlib import Path
 
+from boomstab_bringup.commands.options import add_scenario_option
 from boomstab_bringup.lab.compare import MODES
 from boomstab_bringup.lab.experiments import LoopSetup
 from boomstab_bringup.lab.sweep import (
@@ -36,8 +37,7 @@ HELP = ('run off and the controllers over N seeded random plant variations (rang
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab sweep``."""
-    parser.add_argument('--scenario', type=Path, default=None,
-                        help='scenario YAML (default: the paper profile, Figure 14)')
+    add_scenario_option(parser)
     parser.add_argument('--samples', type=int, required=True, help='number of variants N')
     parser.add_argument('--out', type=Path, default=Path('out/sweep'), help='output folder')
     parser.add_argument('--seed', type=int, default=0,
