@@ -74,11 +74,13 @@ def test_cbv_meters_the_steady_lowering(result: CalibrationResult) -> None:
     assert result.lowering_ripple_m_s < 0.005
 
 
-def test_the_cbvs_hold_the_load_after_each_stop(shipped: PlantParams,
-                                                result: CalibrationResult) -> None:
+def test_the_boom_is_held_after_each_stop(shipped: PlantParams,
+                                          result: CalibrationResult) -> None:
+    # At rest in the last 0.4 s before the next event (tests/sim/test_sim_after_a_stop.py
+    # checks that the CBVs then close and hold).
     assert len(result.holding_speed_m_s) == 2
-    assert max(result.holding_speed_m_s) < 5e-4  # m/s: at rest
-    assert max(result.holding_cbv_stroke) < 0.01  # both poppets on their seats
+    assert max(result.holding_speed_m_s) < 1e-4  # m/s: 1 mm in 10 s
+    assert result.ports_follow
     # Sun: set at least 1.3 x the maximum load-induced pressure.
     assert result.setting_ratio >= CBV_SETTING_FACTOR
     assert shipped.cbv_piston_crack_pa <= 280e5  # Table 2: P_max 280 bar
@@ -121,33 +123,25 @@ def test_event_order_matches_table6(result: CalibrationResult) -> None:
         ('retract_stop', 12.0)]
 
 
-# The retraction stop is the one event whose numbers move with the sub-step: 20 sub-steps per
-# ms give 47.1 % / 0.57 s where 10 and 40 give 38.4 % / 0.49 s (docs/plant.md, residuals).
-STEP_SENSITIVE = frozenset({'retract_stop overshoot %', 'retract_stop settling s'})
+# Printed precision of Table 6 (docs/plant.md): overshoot to 0.1 %, settling to 1 ms.
+OVERSHOOT_PRECISION_PCT = 0.05
+SETTLING_PRECISION_S = 0.001 + 1e-9
 
 
-def test_halving_the_substep_changes_every_metric_by_less_than_one_percent(
-        shipped: PlantParams, result: CalibrationResult) -> None:
+@pytest.mark.parametrize('factor', [2, 4], ids=['20_substeps', '40_substeps'])
+def test_finer_substeps_give_the_same_table6_and_table5(
+        shipped: PlantParams, result: CalibrationResult, factor: int) -> None:
     fine = evaluate(dataclasses.replace(
-        shipped, integrator_substeps=2 * shipped.integrator_substeps,
-        integrator_jacobian_interval=2 * shipped.integrator_jacobian_interval))
+        shipped, integrator_substeps=factor * shipped.integrator_substeps,
+        integrator_jacobian_interval=factor * shipped.integrator_jacobian_interval))
     for coarse_target, fine_target in zip(result.targets(), fine.targets(), strict=True):
-        if coarse_target.name in STEP_SENSITIVE:
-            continue
-        assert coarse_target.model == pytest.approx(fine_target.model, rel=0.01), (
-            coarse_target.name)
-
-
-@pytest.mark.xfail(strict=True, reason='the retraction stop moves with the sub-step (10 and 40 '
-                   'sub-steps per ms agree, 20 do not): a miss of issue 9, docs/plant.md')
-def test_retraction_stop_converges_with_the_substep(shipped: PlantParams,
-                                                    result: CalibrationResult) -> None:
-    fine = evaluate(dataclasses.replace(
-        shipped, integrator_substeps=2 * shipped.integrator_substeps,
-        integrator_jacobian_interval=2 * shipped.integrator_jacobian_interval))
-    for coarse_target, fine_target in zip(result.targets(), fine.targets(), strict=True):
-        if coarse_target.name in STEP_SENSITIVE:
-            assert coarse_target.model == pytest.approx(fine_target.model, rel=0.01)
+        name = coarse_target.name
+        if name.endswith('overshoot %'):
+            assert abs(coarse_target.model - fine_target.model) <= OVERSHOOT_PRECISION_PCT, name
+        elif name.endswith('settling s'):
+            assert abs(coarse_target.model - fine_target.model) <= SETTLING_PRECISION_S, name
+        else:
+            assert coarse_target.model == pytest.approx(fine_target.model, rel=0.01), name
 
 
 @pytest.mark.parametrize('name', ['mass_0p5', 'mass_1p5', 'half_speed', 'ramp', 'start_stop'])

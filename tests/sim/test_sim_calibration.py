@@ -38,3 +38,19 @@ def test_bad_requests_are_rejected() -> None:
         calibrate(dataclasses.replace(shipped, mass_eff_kg=5000.0), fit=FIT, time_limit_s=1.0)
     with pytest.raises(ValueError, match='bounds'):
         FitParameter(name='mass_eff_kg', low=10.0, high=1.0)
+
+
+def test_cma_refit_reports_its_convergence_and_keeps_the_bounds() -> None:
+    shipped = load_plant_params()
+    start = dataclasses.replace(shipped, coulomb_friction_n=60.0, static_friction_n=80.0)
+    convergence: list[tuple[int, float]] = []
+    fitted, result = calibrate(start, fit=FIT, method='cma', time_limit_s=20.0,
+                               convergence=convergence)
+    evaluations = [n for n, _ in convergence]
+    costs = [cost for _, cost in convergence]
+    assert evaluations[0] == 1 and evaluations == sorted(evaluations)
+    assert costs == sorted(costs, reverse=True)
+    assert result.cost() == pytest.approx(costs[-1])
+    assert result.cost() <= evaluate(start).cost()
+    for parameter in FIT:
+        assert parameter.low <= getattr(fitted, parameter.name) <= parameter.high

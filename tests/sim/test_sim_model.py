@@ -101,12 +101,31 @@ def test_closed_counterbalance_valve_holds_load(params: PlantParams) -> None:
     assert opened < 0.0
 
 
-def test_cbv_force_balance_counts_load_pilot_and_back_pressure() -> None:
+def test_cbv_force_balance_is_the_seeds_eq5_in_gauge_pressures() -> None:
     alpha = 3.0
-    # Eq. 5 with the valve-side port at 0: P1 + alpha * P_pilot.
-    assert m.cbv_pilot_equivalent(50e5, 20e5, 0.0, alpha) == pytest.approx(110e5)
-    # Back pressure at the valve-side port adds (1 + alpha) times itself to the setting.
-    assert m.cbv_pilot_equivalent(50e5, 20e5, 5e5, alpha) == pytest.approx(110e5 - 4 * 5e5)
+    p_atm = 101325.0
+    # Eq. 5: P1 + alpha * P_pilot against the spring, both gauge (vented spring chamber).
+    assert m.cbv_pilot_equivalent(50e5 + p_atm, 20e5 + p_atm, p_atm, alpha) == pytest.approx(
+        110e5)
+
+
+def test_cbv_poppet_force_is_insensitive_to_port2_back_pressure(params: PlantParams) -> None:
+    arr = pack_params(params)
+    x = initial_state(params)
+    x[m.S_P1] = 120e5
+    x[m.S_PX1] = 60e5
+    x[m.S_P2] = 60e5
+    x[m.S_PX2] = 80e5
+    accelerations = []
+    for p_port in (1.5e5, 40e5, 100e5):  # seated poppets: no flow force, only the balance
+        x[m.S_PWE] = p_port
+        x[m.S_PWR] = p_port
+        x[m.S_Y1] = x[m.S_Y2] = 0.0
+        x[m.S_DY1] = x[m.S_DY2] = 0.0
+        dx = m.plant_rhs(0.0, x, 0.0, arr)
+        accelerations.append((dx[m.S_DY1], dx[m.S_DY2]))
+    assert accelerations[0] == pytest.approx(accelerations[1], rel=1e-12)
+    assert accelerations[0] == pytest.approx(accelerations[2], rel=1e-12)
 
 
 def test_cbv_poppet_statics_crack_span_and_reseat_band(params: PlantParams) -> None:

@@ -30,14 +30,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="starting parameter file, or 'defaults' for the reasoned "
                              'starting point in PlantParams (default: the shipped '
                              'plant_node.yaml)')
-    parser.add_argument('--method', choices=('nelder-mead', 'differential-evolution'),
-                        default='nelder-mead', help='optimiser (bounded, log-scaled)')
+    parser.add_argument('--method', choices=('cma', 'nelder-mead', 'differential-evolution'),
+                        default='cma', help='optimiser (bounded, log-scaled; default CMA-ES)')
     parser.add_argument('--time-limit', type=float, default=600.0,
                         help='wall-clock budget in seconds (default 600)')
     parser.add_argument('--fit', default=None,
                         help='comma-separated parameter names to fit (default: the 14 the '
                              'seed leaves open); NAME:LOW:HIGH overrides the bounds')
-    parser.add_argument('--seed', type=int, default=0, help='seed of differential evolution')
+    parser.add_argument('--seed', type=int, default=0,
+                        help='seed of CMA-ES and differential evolution')
     parser.add_argument('--out', type=Path, default=None,
                         help='write the fitted parameter file here (comments kept)')
     parser.add_argument('--evaluate-only', action='store_true',
@@ -118,8 +119,12 @@ def run(args: argparse.Namespace) -> int:
         if args.out is not None:  # keep the best point so far on disk
             write_param_file(start_path, args.out, params, names)
 
+    convergence: list[tuple[int, float]] = []
     fitted, result = calibrate(start, fit=fit, method=args.method,
-                               time_limit_s=args.time_limit, seed=args.seed, progress=progress)
+                               time_limit_s=args.time_limit, seed=args.seed, progress=progress,
+                               convergence=convergence)
+    print('convergence (evaluations: best cost): '
+          + ', '.join(f'{n}: {cost:.4f}' for n, cost in convergence))
     print('fitted parameters:')
     for p in fit:
         print(f'  {p.name:34s} {getattr(start, p.name):12.5g} -> {getattr(fitted, p.name):12.5g}')

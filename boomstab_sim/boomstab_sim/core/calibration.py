@@ -38,6 +38,7 @@ __all__ = [
     'evaluate',
     'residual_table',
     'short_summary',
+    'stop_follow_ratio',
 ]
 
 Array = npt.NDArray[np.float64]
@@ -62,9 +63,17 @@ END_STOP_MARGIN_M = 0.002  # m, closer than this to a stop counts as reaching it
 LOWERING_WINDOW_S = (11.0, 12.0)  # s, steady lowering in the paper scenario (-100 % from 10 s)
 METERING_RANGE = (0.05, 0.95)  # the piston-side CBV's stroke must stay inside in lowering
 RIPPLE_LIMIT_M_S = 0.005  # m/s, peak-to-peak velocity in the last 0.5 s of lowering
+P2_RIPPLE_LIMIT_PA = 2e5  # Pa, peak-to-peak rod-side pressure in the last 0.5 s of lowering
 HOLDING_WINDOWS_S = ((9.6, 10.0), (14.6, 15.0))  # s, the last 0.4 s after each stop
-HOLDING_SPEED_LIMIT_M_S = 5e-4  # m/s, the boom counts as held below this
-CBV_CLOSED_STROKE = 0.01  # a CBV counts as closed (holding) below this stroke
+HOLDING_SPEED_LIMIT_M_S = 1e-4  # m/s, the boom counts as held below this (1 mm in 10 s)
+# Section 4.1.2: (stop time s, (chamber, port, poppet) state triples) that must follow while
+# the boom rings after the stop: both CBVs after the retraction stop, the rod-side one after
+# the extension stop.
+STOP_FOLLOW = ((12.0, ((m.S_P1, m.S_PWE, m.S_Y1), (m.S_P2, m.S_PWR, m.S_Y2))),
+               (5.0, ((m.S_P2, m.S_PWR, m.S_Y2),)))
+STOP_RING_WINDOW_S = (0.05, 0.35)  # s after the stop (issue 18)
+STOP_FOLLOW_LIMIT = 0.10  # RMS of chamber minus port over the chamber's ring amplitude
+CBV_OPEN_STROKE = 0.01  # a CBV counts as open above this stroke
 CBV_SETTING_FACTOR = 1.3  # Sun: set the CBV at least 1.3 x the maximum load-induced pressure
 
 
@@ -107,8 +116,11 @@ class CalibrationResult:
     lowering_opening: tuple[float, float, float] = (math.nan,) * 3  # min, mean, max stroke
     lowering_cbv_drop_share: float = math.nan  # (P1 - P_we) / (P1 - P_tank), mean
     lowering_ripple_m_s: float = math.nan  # peak-to-peak velocity, last 0.5 s of lowering
+    lowering_p2_ripple_pa: float = math.nan  # peak-to-peak P2, last 0.5 s of lowering
     holding_speed_m_s: tuple[float, ...] = ()  # max |v| in each holding window
     holding_cbv_stroke: tuple[float, ...] = ()  # max CBV stroke (either side) in each window
+    stop_follow_ratio: tuple[float, ...] = ()  # STOP_FOLLOW: RMS(chamber - port) / ring amp.
+    stop_open_stroke: tuple[float, ...] = ()  # STOP_FOLLOW: least stroke of the poppet
     setting_ratio: float = math.nan  # piston-side CBV setting / holding pressure
 
     @property
@@ -117,14 +129,28 @@ class CalibrationResult:
         low, _, high = self.lowering_opening
         return (METERING_RANGE[0] < low and high < METERING_RANGE[1]
                 and self.lowering_cbv_drop_share > 0.5
-                and self.lowering_ripple_m_s < RIPPLE_LIMIT_M_S)
+                and self.lowering_ripple_m_s < RIPPLE_LIMIT_M_S
+                and self.lowering_p2_ripple_pa < P2_RIPPLE_LIMIT_PA)
+
+    @property
+    def ports_follow(self) -> bool:
+        """Section 4.1.2: after the stops the open CBVs let the ports see the ringing chambers."""
+        n_follow = sum(len(pairs) for _, pairs in STOP_FOLLOW)
+        return (len(self.stop_follow_ratio) == n_follow
+                and all(r <= STOP_FOLLOW_LIMIT for r in self.stop_follow_ratio)
+                and all(y > CBV_OPEN_STROKE for y in self.stop_open_stroke))
 
     @property
     def holding_holds(self) -> bool:
-        """After each stop the boom is at rest with both CBVs closed."""
+        """After each stop the boom is at rest (the CBVs may still be piloted open then).
+
+        Section 4.1.2: after a stop the CBVs stay open while the boom rings and close once
+        their pilots have decayed through the leakage, which takes longer than the paper
+        scenario's windows; ``tests/sim/test_sim_after_a_stop.py`` checks that they close
+        and hold.
+        """
         return (len(self.holding_speed_m_s) == len(HOLDING_WINDOWS_S)
-                and all(v < HOLDING_SPEED_LIMIT_M_S for v in self.holding_speed_m_s)
-                and all(y < CBV_CLOSED_STROKE for y in self.holding_cbv_stroke))
+                and all(v < HOLDING_SPEED_LIMIT_M_S for v in self.holding_speed_m_s))
 
     def targets(self) -> list[Target]:
         """The ten targets (8 of Table 6, wn and zeta of Table 5)."""
@@ -149,9 +175,10 @@ class CalibrationResult:
 
     @property
     def constraints_hold(self) -> bool:
-        """No end stop, finite, CBV metering in lowering, held after stops, setting >= 1.3x."""
+        """No end stop, finite, metering in lowering, ports follow, held, setting >= 1.3x."""
         return (self.finite and not self.end_stop_reached and self.metering_holds
-                and self.holding_holds and self.setting_ratio >= CBV_SETTING_FACTOR)
+                and self.holding_holds and self.ports_follow
+                and self.setting_ratio >= CBV_SETTING_FACTOR)
 
     def _constraint_penalty(self) -> float:
         """Penalties that grow with the violation of each physical constraint."""
@@ -164,10 +191,13 @@ class CalibrationResult:
             penalty += 3.0
         penalty += 10.0 * max(0.5 - self.lowering_cbv_drop_share, 0.0)
         penalty += 2.0 * max(self.lowering_ripple_m_s / RIPPLE_LIMIT_M_S - 1.0, 0.0)
+        penalty += 2.0 * max(self.lowering_p2_ripple_pa / P2_RIPPLE_LIMIT_PA - 1.0, 0.0)
         for speed in self.holding_speed_m_s:
             penalty += max(speed / HOLDING_SPEED_LIMIT_M_S - 1.0, 0.0)
-        for stroke in self.holding_cbv_stroke:
-            penalty += 20.0 * max(stroke - CBV_CLOSED_STROKE, 0.0)
+        for ratio in self.stop_follow_ratio:
+            penalty += 10.0 * max(ratio - (1.0 - COST_MARGIN) * STOP_FOLLOW_LIMIT, 0.0)
+        for stroke in self.stop_open_stroke:
+            penalty += 20.0 * max(2.0 * CBV_OPEN_STROKE - stroke, 0.0)
         if not self.setting_ratio >= CBV_SETTING_FACTOR:
             penalty += 50.0
         return penalty
@@ -280,6 +310,8 @@ def _constraint_figures(params: PlantParams, t: Array, states: Array,
         tail = (t >= LOWERING_WINDOW_S[1] - 0.5) & (t < LOWERING_WINDOW_S[1])
         v = states[tail, m.S_V]
         out['lowering_ripple_m_s'] = float(np.max(v) - np.min(v))
+        p2 = states[tail, m.S_P2]
+        out['lowering_p2_ripple_pa'] = float(np.max(p2) - np.min(p2))
     speeds = []
     strokes = []
     for start, end in HOLDING_WINDOWS_S:
@@ -290,9 +322,34 @@ def _constraint_figures(params: PlantParams, t: Array, states: Array,
         strokes.append(float(np.max(np.clip(states[win][:, [m.S_Y1, m.S_Y2]], 0.0, 1.0))))
     out['holding_speed_m_s'] = tuple(speeds)
     out['holding_cbv_stroke'] = tuple(strokes)
+    ratios: list[float] = []
+    open_strokes: list[float] = []
+    for stop_s, triples in STOP_FOLLOW:
+        if t[-1] < stop_s + STOP_RING_WINDOW_S[1]:
+            continue
+        win = (t >= stop_s + STOP_RING_WINDOW_S[0]) & (t <= stop_s + STOP_RING_WINDOW_S[1])
+        for chamber, port, poppet in triples:
+            ratios.append(stop_follow_ratio(t, states[:, chamber], states[:, port], stop_s))
+            open_strokes.append(float(np.min(states[win, poppet])))
+    out['stop_follow_ratio'] = tuple(ratios)
+    out['stop_open_stroke'] = tuple(open_strokes)
     holding_pa = params.gravity_force_n * scenario.mass_scale / params.piston_area_m2
     out['setting_ratio'] = float(params.cbv_piston_crack_pa / holding_pa)
     return out
+
+
+def stop_follow_ratio(t: Array, chamber: Array, port: Array, stop_s: float) -> float:
+    """RMS of chamber minus port pressure over the ring window, over the ring amplitude.
+
+    The window is ``STOP_RING_WINDOW_S`` after the stop; the ring amplitude is half the
+    chamber pressure's peak to peak from the stop to the window's end (Section 4.1.2: the
+    ports see the chambers through the open CBVs while the boom rings).
+    """
+    win = (t >= stop_s + STOP_RING_WINDOW_S[0]) & (t <= stop_s + STOP_RING_WINDOW_S[1])
+    ring = (t >= stop_s) & (t <= stop_s + STOP_RING_WINDOW_S[1])
+    amplitude = 0.5 * float(np.max(chamber[ring]) - np.min(chamber[ring]))
+    rms = float(np.sqrt(np.mean((chamber[win] - port[win]) ** 2)))
+    return rms / max(amplitude, 1.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -356,17 +413,22 @@ def calibrate(
     time_limit_s: float = 600.0,
     seed: int = 0,
     progress: Callable[[float, PlantParams, CalibrationResult], None] | None = None,
+    convergence: list[tuple[int, float]] | None = None,
+    sigma0: float = 0.15,
 ) -> tuple[PlantParams, CalibrationResult]:
     """Refit ``fit`` parameters of ``start`` to Tables 5-6 within ``time_limit_s``.
 
     Args:
         start: Starting point (its values also fix every parameter not fitted).
         fit: Parameters and bounds; :func:`default_fit_parameters` when None.
-        method: 'nelder-mead' (local, from ``start``) or 'differential-evolution' (global,
-            ``start`` seeds the population).
+        method: 'cma' (CMA-ES of the ``cma`` package, from ``start`` in the bounds' unit
+            cube of log values, until its own stopping rules hold), 'nelder-mead' (local,
+            from ``start``) or 'differential-evolution' (global, ``start`` seeds it).
         time_limit_s: Wall-clock budget; the best point so far is returned when it runs out.
-        seed: Random seed of differential evolution.
+        seed: Random seed of CMA-ES and differential evolution.
         progress: Called with (cost, params, result) at each improvement.
+        convergence: If given, (evaluations, best cost) is appended at each improvement.
+        sigma0: CMA-ES initial step, a fraction of each bound's log range.
 
     Raises:
         ValueError: Unknown method, or a start value outside its bounds.
@@ -383,7 +445,9 @@ def calibrate(
     deadline = time.monotonic() + time_limit_s
     start_result = evaluate(start)
     best: dict[str, Any] = {'cost': start_result.cost(), 'params': start,
-                            'result': start_result}
+                            'result': start_result, 'evaluations': 1}
+    if convergence is not None:
+        convergence.append((1, best['cost']))
     if progress is not None:
         progress(best['cost'], start, start_result)
 
@@ -398,8 +462,11 @@ def calibrate(
             return 1e6
         result = evaluate(params)
         cost = result.cost()
+        best['evaluations'] += 1
         if cost < best['cost']:
             best.update(cost=cost, params=params, result=result)
+            if convergence is not None:
+                convergence.append((best['evaluations'], cost))
             if progress is not None:
                 progress(cost, params, result)
         if time.monotonic() > deadline:
@@ -407,7 +474,9 @@ def calibrate(
         return cost
 
     try:
-        if method == 'nelder-mead':
+        if method == 'cma':
+            _run_cma(objective, z0, lower, upper, sigma0=sigma0, seed=seed)
+        elif method == 'nelder-mead':
             optimize.minimize(objective, z0, method='Nelder-Mead',
                               bounds=list(zip(lower, upper, strict=True)),
                               options={'maxfev': 100000, 'xatol': 1e-3, 'fatol': 1e-4,
@@ -421,6 +490,22 @@ def calibrate(
     except _TimeUpError:
         _LOG.info('calibration time box of %.0f s reached', time_limit_s)
     return best['params'], best['result']
+
+
+def _run_cma(objective: Callable[[Array], float], z0: Array, lower: Array, upper: Array, *,
+             sigma0: float, seed: int) -> None:
+    """CMA-ES (``cma``) on the unit cube of the log bounds until its stopping rules hold."""
+    import cma  # noqa: PLC0415 (optional heavy import)
+
+    span = upper - lower
+    strategy = cma.CMAEvolutionStrategy(
+        (z0 - lower) / span, sigma0,
+        {'bounds': [0.0, 1.0], 'seed': seed + 1, 'verbose': -9, 'tolfun': 1e-4,
+         'tolx': 1e-4})
+    while not strategy.stop():
+        candidates = strategy.ask()
+        strategy.tell(candidates, [objective(lower + np.asarray(c) * span)
+                                   for c in candidates])
 
 
 def _initial_simplex(z0: Array, lower: Array, upper: Array) -> Array:
@@ -456,11 +541,16 @@ def residual_table(result: CalibrationResult) -> str:
         f'lowering 11-12 s: piston-side CBV stroke {low:.3f}-{high:.3f} (mean {mean:.3f}, must '
         f'lie in {METERING_RANGE}), CBV share of the P1-to-tank drop '
         f'{result.lowering_cbv_drop_share:.2f}, velocity ripple '
-        f'{1e3 * result.lowering_ripple_m_s:.2f} mm/s; holding after the stops: max |v| '
+        f'{1e3 * result.lowering_ripple_m_s:.2f} mm/s, P2 ripple '
+        f'{result.lowering_p2_ripple_pa / 1e5:.2f} bar; holding after the stops: max |v| '
         + ', '.join(f'{1e3 * v:.3f}' for v in result.holding_speed_m_s) + ' mm/s, max CBV stroke '
         + ', '.join(f'{y:.3f}' for y in result.holding_cbv_stroke)
         + f'; CBV setting / holding pressure {result.setting_ratio:.2f} (>= {CBV_SETTING_FACTOR})'
-        f'; constraints hold: {result.constraints_hold}')
+        + '; after the stops RMS(chamber - port) / ring amplitude '
+        + ', '.join(f'{r:.3f}' for r in result.stop_follow_ratio)
+        + f' (<= {STOP_FOLLOW_LIMIT}), least CBV stroke '
+        + ', '.join(f'{y:.3f}' for y in result.stop_open_stroke)
+        + f'; constraints hold: {result.constraints_hold}')
     lines.append(
         f'{met}/10 targets met; stroke {1e3 * result.min_position_m:.1f}-'
         f'{1e3 * result.max_position_m:.1f} mm (end stop reached: {result.end_stop_reached}); '

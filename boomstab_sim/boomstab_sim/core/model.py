@@ -216,14 +216,15 @@ def cbv_area_fraction(stroke: float, exponent: float) -> float:
 
 
 @register_jitable
-def cbv_pilot_equivalent(p_load: float, p_pilot: float, p_port: float, alpha: float) -> float:
-    """Opening pressure of a CBV poppet (Eqs. 5, 15): ``P_l + alpha P_pilot - (1+alpha) P_port``.
+def cbv_pilot_equivalent(p_load: float, p_pilot: float, p_vent: float, alpha: float) -> float:
+    """Opening pressure of a CBV poppet (Eqs. 5, 10, 15): ``(P_l - P_v) + alpha (P_pilot - P_v)``.
 
-    The load pressure acts on the seat area a, the pilot on alpha*a, and the valve-side port
-    pressure behind both (back pressure adds ``1 + alpha`` times itself to the setting, as the
-    cartridge datasheets state), so the cracking setting is read with the port at 0 gauge.
+    The seed's force balance: the load pressure on the seat area a and the pilot on alpha*a,
+    against the spring (``P_wr alpha + P1 = P_S``, Eq. 5). The spring chamber is vented to
+    atmosphere (a 4-port vented cartridge), so ``p_vent`` is the atmospheric pressure and the
+    back pressure at port 2 does not enter: the setting is read in gauge pressures.
     """
-    return (p_load - p_port) + alpha * (p_pilot - p_port)
+    return (p_load - p_vent) + alpha * (p_pilot - p_vent)
 
 
 @register_jitable
@@ -379,11 +380,12 @@ def rhs_frozen_beta(x: Array, u: float, params: Array, factors: Array) -> Array:
     dx[S_XV] = x[S_VV]
     dx[S_VV] = wn * wn * (x[S_UREF] - x[S_XV]) - 2.0 * params[P_SPOOL_ZETA] * wn * x[S_VV]
     q = flows(x, params)
-    # Counterbalance valves (Eqs. 4-10, 14-15): poppet driven by load, pilot-chamber and
-    # valve-side port pressures.
+    # Counterbalance valves (Eqs. 4-10, 14-15): poppet driven by the load and pilot-chamber
+    # pressures against its atmospherically vented spring; the flow force by the drop across it.
     alpha = params[P_ALPHA]
-    p_eq1 = cbv_pilot_equivalent(x[S_P1], x[S_PX1], x[S_PWE], alpha)
-    p_eq2 = cbv_pilot_equivalent(x[S_P2], x[S_PX2], x[S_PWR], alpha)
+    p_atm = params[P_ATM]
+    p_eq1 = cbv_pilot_equivalent(x[S_P1], x[S_PX1], p_atm, alpha)
+    p_eq2 = cbv_pilot_equivalent(x[S_P2], x[S_PX2], p_atm, alpha)
     acc1 = cbv_stroke_acceleration(x[S_Y1], x[S_DY1], p_eq1, x[S_P1] - x[S_PWE],
                                    params[P_CBV1_CRACK], params[P_CBV1_SPAN], params)
     dx[S_Y1], dx[S_DY1] = poppet_rates(x[S_Y1], x[S_DY1], acc1)
