@@ -3,7 +3,8 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-PACKAGES := boomstab_middleware boomstab_sim boomstab_estimator boomstab_controller boomstab_bringup
+PACKAGES := boomstab_middleware boomstab_sim boomstab_estimator boomstab_controller boomstab_bringup \
+    boomstab_lab
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
@@ -40,7 +41,7 @@ $(ROS_STATUS): $(ROS_INPUTS)
 	    && $(ROS_BIN)/python -m pip install --quiet --no-deps --no-build-isolation \
 	        --config-settings editable_mode=compat $(foreach p,$(PACKAGES),-e ./$(p)) \
 	        >> $(ROS_VENV).log 2>&1 \
-	    && $(ROS_BIN)/python -c 'import rclpy, boomstab_msgs.msg, boomstab_bringup' \
+	    && $(ROS_BIN)/python -c 'import rclpy, boomstab_msgs.msg, boomstab_bringup, boomstab_lab' \
 	        >> $(ROS_VENV).log 2>&1; \
 	then touch $(ROS_STAMP); echo ok > $(ROS_STATUS); \
 	else grep -v 'WARNING: Location' $(ROS_VENV).log | tail -n 25 >&2; \
@@ -73,7 +74,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy boomstab_middleware/boomstab_middleware boomstab_sim/boomstab_sim \
 	    boomstab_estimator/boomstab_estimator boomstab_controller/boomstab_controller \
-	    boomstab_bringup/boomstab_bringup
+	    boomstab_bringup/boomstab_bringup boomstab_lab/boomstab_lab
 
 # One pytest-xdist worker per core; a file's tests stay on one worker (they share its
 # module fixtures). TEST_WORKERS=0 runs them in this process.

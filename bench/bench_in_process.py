@@ -38,14 +38,14 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from boomstab_bringup.lab.closed_loop import run_closed_loop
-from boomstab_bringup.lab.experiments import (
+from boomstab_controller.core import Controller
+from boomstab_estimator.core import Estimator
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.experiments import (
     LoopSetup,
     controller_params_for,
     estimator_params_for,
 )
-from boomstab_controller.core import Controller
-from boomstab_estimator.core import Estimator
 from boomstab_sim.core import model as m
 from boomstab_sim.core.integrator import STATE_SCALE, advance, plant_rhs_jit
 from boomstab_sim.core.plant import Plant

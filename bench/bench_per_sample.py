@@ -21,10 +21,10 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from boomstab_bringup.lab.experiments import LoopSetup, run_knobs
 from boomstab_controller.core import Controller
 from boomstab_controller.core.params import ControllerParams
 from boomstab_estimator.core import Estimator
+from boomstab_lab.experiments import LoopSetup, run_knobs
 
 PERIOD_S = 1e-3  # s, the control period (seed Section 7: 1 kHz)
 TARGET_FRACTION = 0.05  # p99 at most 5 % of the period (issue 13, target 4)

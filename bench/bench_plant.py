@@ -11,7 +11,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from boomstab_bringup.lab.closed_loop import run_closed_loop
+from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_sim.core.integrator import advance, advance_py
 from boomstab_sim.core.params import PlantParams, load_plant_params, pack_params
 from boomstab_sim.core.plant import initial_state

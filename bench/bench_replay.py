@@ -24,10 +24,10 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from boomstab_bringup.lab.experiments import LoopSetup, run_knobs
 from boomstab_bringup.recording.bagread import read_bag
 from boomstab_bringup.recording.loopbag import write_run_bag
 from boomstab_bringup.replay import DEFAULT_TOPIC_MAP, replay_bag
+from boomstab_lab.experiments import LoopSetup, run_knobs
 
 TARGET_FACTOR = 200.0  # x real time (issue 13, target 5)
 

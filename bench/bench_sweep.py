@@ -28,10 +28,10 @@ import resource
 import time
 from collections.abc import Sequence
 
-from boomstab_bringup.lab.closed_loop import run_closed_loop
-from boomstab_bringup.lab.experiments import LoopSetup, run_knobs
-from boomstab_bringup.lab.sweep import SweepJob, default_workers, run_sweep
-from boomstab_bringup.lab.sweep_ranges import load_sweep_ranges
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.experiments import LoopSetup, run_knobs
+from boomstab_lab.sweep import SweepJob, default_workers, run_sweep
+from boomstab_lab.sweep_ranges import load_sweep_ranges
 from boomstab_sim.core.integrator import advance
 from boomstab_sim.core.params import pack_params
 from boomstab_sim.core.plant import initial_state

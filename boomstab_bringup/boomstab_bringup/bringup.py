@@ -369,18 +369,18 @@ def write_bag_metrics(bag: Path, out: Path, *, scenario_path: Path, controller: 
                       realtime: dict[str, Any] | None = None) -> tuple[Path, dict[str, Any]]:
     """``out/metrics.json`` from a recorded bag, with the plant's metrics functions.
 
-    The same fields ``boomstab sim`` writes (:func:`~boomstab_bringup.lab.closed_loop.
+    The same fields ``boomstab sim`` writes (:func:`~boomstab_lab.closed_loop.
     summary_metrics`), plus ``estimator`` (the live estimate against truth, the estimator's
     accuracy function), ``bringup`` (``extra``: how the run went) and, for a real-time run,
     the blocks of ``realtime`` (``{'realtime': {...}}``: deadline misses, command latencies).
     """
-    from boomstab_bringup.lab.closed_loop import summary_metrics, write_metrics  # noqa: PLC0415
     from boomstab_bringup.recording.loopbag import (  # noqa: PLC0415
         read_loop_bag,
         run_record_from_bag,
     )
     from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415
     from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415
+    from boomstab_sim.core.run_record import summary_metrics, write_metrics  # noqa: PLC0415
     from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
 
     loop = read_loop_bag(bag, namespace=NAMESPACE)

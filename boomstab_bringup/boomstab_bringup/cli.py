@@ -1,6 +1,10 @@
-"""The ``boomstab`` command line: one subcommand per module in :mod:`boomstab_bringup.commands`.
+"""The ``boomstab`` command line: one subcommand per command module.
 
-Each command module defines ``NAME`` (the subcommand), ``HELP`` (one line),
+The modules are those of :mod:`boomstab_bringup.commands` (bringup, replay, identify, reindex)
+and those that other installed packages register under the ``boomstab.commands`` entry-point
+group, as ``ros2cli`` finds its verbs: ``boomstab_lab`` registers the in-process research
+commands (sim, compare, tune, ...) that way, so this package never imports the lab. Each
+command module defines ``NAME`` (the subcommand), ``HELP`` (one line),
 ``add_arguments(parser)`` and ``run(args) -> int``. Errors in user-supplied files are
 :class:`~boomstab_middleware.paramfile.ConfigError`; they are printed as one line and the
 command exits with status 2, without a traceback.
@@ -10,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
 import logging
 import pkgutil
 import sys
@@ -19,16 +24,23 @@ from types import ModuleType
 from boomstab_bringup import commands
 from boomstab_middleware.paramfile import ConfigError
 
+#: The entry-point group other packages register their ``boomstab`` commands under.
+ENTRY_POINT_GROUP = 'boomstab.commands'
+
 
 def _command_modules() -> list[ModuleType]:
-    modules = []
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda item: item.name):
-        if info.name.startswith('_'):
-            continue
-        module = importlib.import_module(f'{commands.__name__}.{info.name}')
-        if hasattr(module, 'NAME') and hasattr(module, 'run'):
-            modules.append(module)
-    return modules
+    names = [f'{commands.__name__}.{info.name}'
+             for info in pkgutil.iter_modules(commands.__path__) if not info.name.startswith('_')]
+    names += [entry.value for entry in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)]
+    modules = [importlib.import_module(name) for name in names]
+    found = sorted((m for m in modules if hasattr(m, 'NAME') and hasattr(m, 'run')),
+                   key=lambda m: str(m.NAME))
+    seen: set[str] = set()
+    for module in found:
+        if module.NAME in seen:
+            raise RuntimeError(f'boomstab: two modules register the command {module.NAME!r}')
+        seen.add(module.NAME)
+    return found
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,6 +1,6 @@
 # Parameters of boomstab_controller's controller_node (ControllerParams in core/params.py).
 # Gains act on the estimator's physical high-passed x_error (m) and dx_error (m/s): kp in 1/m, kd in s/m.
-# Written by `boomstab tune` (boomstab_bringup/lab/search.py, docs/tuning.md):
+# Written by `boomstab tune` (boomstab_lab/boomstab_lab/search.py, docs/tuning.md):
 #   2026-12-17 01:24 UTC: boomstab tune --mode fuzzy_pd --budget-s 120 --refine-only --start /tmp/ctl_runs/start_shipped.json on the training suite (paper, train_paper_light_noisy, train_three_quarter_heavy)
 #   plant parameters: shipped plant_node.yaml
 #   fuzzy_pd: 12 candidates, 419 s, best cost 152.11

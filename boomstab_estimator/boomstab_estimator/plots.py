@@ -4,7 +4,7 @@ Like the seed's Figures 6-7 (estimated vs measured chamber pressure), plus the p
 the oscillation estimate. The functions take plain arrays (SI units, Pa absolute) so any
 recorder can call them; :func:`plot_estimator_run` unpacks a run record with ``t``,
 ``signals`` (plant truth) and ``estimator`` (estimate) mappings, as
-``boomstab_bringup.lab.closed_loop.RunRecord`` has.
+``boomstab_sim.core.run_record.RunRecord`` has.
 """
 
 from __future__ import annotations

@@ -11,11 +11,12 @@ import pytest
 from domain_ids import fresh_domain_id  # type: ignore[import-not-found]
 
 from boomstab_bringup import cli
-from boomstab_bringup.commands.sim import build_controller
-from boomstab_bringup.lab.closed_loop import run_closed_loop, summary_metrics, write_metrics
-from boomstab_bringup.lab.report import PAPER_NO_CONTROL, PAPER_PROPOSED, ReportRun, write_report
 from boomstab_bringup.recording.loopbag import write_run_bag
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.commands.sim import build_controller
+from boomstab_lab.report import PAPER_NO_CONTROL, PAPER_PROPOSED, ReportRun, write_report
 from boomstab_sim.core.params import load_plant_params
+from boomstab_sim.core.run_record import summary_metrics, write_metrics
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 FIGURES = ['fig15_pressure.png', 'fig16_velocity.png', 'fig17_kp.png', 'fig18_kd.png',

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 from boomstab_bringup.cli import main
-from boomstab_bringup.lab.experiments import Knobs, LoopSetup, estimator_params_for
-from boomstab_bringup.lab.poles import closed_loop_poles
 from boomstab_controller.core import Controller, ControllerParams
 from boomstab_estimator.core import Estimator
+from boomstab_lab.experiments import Knobs, LoopSetup, estimator_params_for
+from boomstab_lab.poles import closed_loop_poles
 from boomstab_sim.core import model as m
 from boomstab_sim.core.calibration import OPERATING_POINT_S, run_open_loop
 from boomstab_sim.core.linearize import dominant_pole_pair, linearize

@@ -14,9 +14,9 @@ from typing import Final
 
 import pytest
 
-from boomstab_bringup.lab.compare import CONTROLLED, run_comparison
-from boomstab_bringup.lab.experiments import LoopSetup, suite_paths
-from boomstab_bringup.lab.objective import never_worse_violations, scored_events
+from boomstab_lab.compare import CONTROLLED, run_comparison
+from boomstab_lab.experiments import LoopSetup, suite_paths
+from boomstab_lab.objective import never_worse_violations, scored_events
 from boomstab_sim.core.scenario import load_scenario
 
 #: Cases the shipped parameters fail, with the reason (from the shipped compare --suite run).

@@ -13,10 +13,10 @@ from typing import Final
 
 import pytest
 
-from boomstab_bringup.lab.compare import Comparison, run_comparison, targets
-from boomstab_bringup.lab.experiments import LoopSetup
-from boomstab_bringup.lab.objective import EVENT_NAMES
-from boomstab_bringup.lab.poles import table5_poles
+from boomstab_lab.compare import Comparison, run_comparison, targets
+from boomstab_lab.experiments import LoopSetup
+from boomstab_lab.objective import EVENT_NAMES
+from boomstab_lab.poles import table5_poles
 
 #: (overshoot %, settling s) per mode and event: ``boomstab compare`` on the shipped files.
 TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from boomstab_bringup.lab.experiments import LoopSetup, suite_paths
+from boomstab_lab.experiments import LoopSetup, suite_paths
 from boomstab_middleware.paramfile import ConfigError
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import load_scenario

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from boomstab_bringup.lab import closed_loop
-from boomstab_bringup.lab.experiments import Knobs, LoopSetup, run_knobs
+from boomstab_lab import closed_loop
+from boomstab_lab.experiments import Knobs, LoopSetup, run_knobs
 from boomstab_sim.core.plant import Plant, PlantSample
 from boomstab_sim.core.scenario import load_scenario
 

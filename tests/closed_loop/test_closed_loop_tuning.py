@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from boomstab_bringup.cli import main
-from boomstab_bringup.lab.experiments import (
+from boomstab_controller.core import load_controller_params
+from boomstab_lab.experiments import (
     Knobs,
     LoopSetup,
     evaluate,
@@ -17,14 +18,13 @@ from boomstab_bringup.lab.experiments import (
     run_knobs,
     suite_paths,
 )
-from boomstab_bringup.lab.objective import (
+from boomstab_lab.objective import (
     FINAL_SHIFT_LIMIT_M,
     PAPER_REDUCTIONS,
     case_cost,
     never_worse_violations,
 )
-from boomstab_bringup.lab.search import Dimension, SearchSpace, search
-from boomstab_controller.core import load_controller_params
+from boomstab_lab.search import Dimension, SearchSpace, search
 
 EXTEND = """name: extend_only
 duration_s: 1.6

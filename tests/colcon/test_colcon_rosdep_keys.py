@@ -30,7 +30,7 @@ def dependencies(manifest: Path) -> list[tuple[str, str]]:
 
 
 def test_manifests_are_format_3_and_named_as_their_folder() -> None:
-    assert len(MANIFESTS) == 6
+    assert len(MANIFESTS) == 7
     for manifest in MANIFESTS:
         root = ET.parse(manifest).getroot()
         assert root.get('format') == '3', manifest

@@ -24,6 +24,7 @@ PACKAGES = {
     'boomstab_estimator': 'ros.ament_python',
     'boomstab_controller': 'ros.ament_python',
     'boomstab_bringup': 'ros.ament_python',
+    'boomstab_lab': 'ros.ament_python',
 }
 PYTHON_PACKAGES = sorted(name for name, kind in PACKAGES.items() if kind == 'ros.ament_python')
 # The executables the issues name (`ros2 run <pkg> <executable>`).
@@ -56,12 +57,12 @@ def test_colcon_list_in_a_workspace(colcon_runner: Any, clone: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert listed(result.stdout) == {
         name: (f'src/boomstab/{name}', kind) for name, kind in PACKAGES.items()}
-    # dependency order: messages and middleware before the nodes, bringup last
+    # dependency order: messages and middleware before the nodes, bringup, then the lab last
     order = colcon_runner(['list', '--topological-order', '--names-only'], cwd=workspace)
     names = order.stdout.split()
     assert names.index('boomstab_middleware') < names.index('boomstab_sim')
     assert names.index('boomstab_msgs') < names.index('boomstab_controller')
-    assert names[-1] == 'boomstab_bringup'
+    assert names[-2:] == ['boomstab_bringup', 'boomstab_lab']
 
 
 def test_setup_cfg_puts_scripts_where_ros2_run_looks() -> None:
@@ -108,6 +109,11 @@ def test_installed_cli_runs_from_the_install_space(workspace_build: Any, install
                             capture_output=True, text=True, timeout=60, check=False)
     assert result.returncode == 0, result.stderr
     assert 'usage: boomstab reindex' in result.stdout
+    # a lab command, found through boomstab_lab's installed boomstab.commands entry point
+    result = subprocess.run(installed([str(boomstab), 'sim', '--help']),
+                            capture_output=True, text=True, timeout=60, check=False)
+    assert result.returncode == 0, result.stderr
+    assert 'usage: boomstab sim' in result.stdout
     where = subprocess.run(
         installed([sys.executable, '-c',
                    'import boomstab_bringup, boomstab_middleware; '

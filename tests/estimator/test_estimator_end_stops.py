@@ -13,10 +13,11 @@ import functools
 import numpy as np
 import pytest
 
-from boomstab_bringup.lab.closed_loop import RunRecord, run_closed_loop
-from boomstab_bringup.lab.estimator_study import Operator
 from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.estimator_study import Operator
 from boomstab_sim.core.params import load_plant_params
+from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import CommandStep, Scenario
 
 DT = 1e-3  # s, 1 kHz

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 from boomstab_bringup.cli import main
-from boomstab_bringup.commands.ranges import grid_scenarios
 from boomstab_estimator.core import EstimatorParams, load_estimator_params
+from boomstab_lab.commands.ranges import grid_scenarios
 
 
 def test_grid_covers_both_signs_and_never_runs_into_an_end_stop():

@@ -16,14 +16,15 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from boomstab_bringup.lab.closed_loop import RunRecord, run_closed_loop
 from boomstab_estimator.core import Estimator, load_estimator_params
 from boomstab_estimator.core.accuracy import accuracy_from_run, estimator_accuracy, targets_met
 from boomstab_estimator.core.identify import FITTED
 from boomstab_estimator.core.oscillation import ErrorFilter
 from boomstab_estimator.core.params import default_estimator_param_path
 from boomstab_estimator.plots import plot_estimator_run
+from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_sim.core.params import NoiseParams, load_plant_params
+from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import load_scenario, scenario_dir
 
 # Pa, 0.625 bar: 0.25 % of a 250 bar range as one standard deviation (issue 11)

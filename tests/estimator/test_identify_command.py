@@ -13,7 +13,6 @@ import pytest
 
 from boomstab_bringup.cli import main
 from boomstab_bringup.commands.identify import BagInputError, read_bag_signals
-from boomstab_bringup.lab.closed_loop import run_closed_loop
 from boomstab_bringup.recording.loopbag import read_loop_bag, write_run_bag
 from boomstab_bringup.replay import DEFAULT_TOPIC_MAP
 from boomstab_estimator.core import load_estimator_params
@@ -24,6 +23,7 @@ from boomstab_estimator.core.identify import (
 )
 from boomstab_estimator.core.param_text import rewrite_parameters
 from boomstab_estimator.core.params import default_estimator_param_path
+from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import CommandStep, Scenario
 

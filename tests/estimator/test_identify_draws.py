@@ -28,18 +28,18 @@ import functools
 import pytest
 
 from boomstab_bringup.commands.identify import read_bag_signals
-from boomstab_bringup.lab.estimator_study import (
+from boomstab_bringup.recording.loopbag import write_run_bag
+from boomstab_bringup.replay import DEFAULT_TOPIC_MAP
+from boomstab_estimator.core import load_estimator_params
+from boomstab_estimator.core.identify import CommissioningData, IdentificationResult, identify
+from boomstab_estimator.core.params import default_estimator_param_path
+from boomstab_lab.estimator_study import (
     TRANSDUCER_NOISE,
     accuracy_row,
     commissioning_data,
     plant_draw,
     run_scenario,
 )
-from boomstab_bringup.recording.loopbag import write_run_bag
-from boomstab_bringup.replay import DEFAULT_TOPIC_MAP
-from boomstab_estimator.core import load_estimator_params
-from boomstab_estimator.core.identify import CommissioningData, IdentificationResult, identify
-from boomstab_estimator.core.params import default_estimator_param_path
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import load_scenario, scenario_dir
 

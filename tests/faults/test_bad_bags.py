@@ -22,9 +22,9 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg
 
 from boomstab_bringup import cli
-from boomstab_bringup.commands.sim import build_controller
-from boomstab_bringup.lab.closed_loop import run_closed_loop
 from boomstab_bringup.recording.loopbag import write_run_bag
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.commands.sim import build_controller
 from boomstab_middleware.typestore import get_typestore
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path

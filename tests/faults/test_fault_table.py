@@ -1,7 +1,7 @@
 """Every row of the README fault table: one fault injected into the paper scenario, in process.
 
 For each fault kind (cases in fault_cases.py) the in-process lockstep chain
-(:mod:`boomstab_bringup.lab.faultloop`, the nodes' step order) runs with ``off`` and ``fuzzy_pd``
+(:mod:`boomstab_lab.faultloop`, the nodes' step order) runs with ``off`` and ``fuzzy_pd``
 on the faulty scenario. Held: the valve command stays in [-1, 1]; no Table 6 event's overshoot
 or settling time with fuzzy PD is more than 5 % worse than with no control; the supervision
 falls back for the stated reason within the stated detection time (reorder by one step is
@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 from fault_cases import CASES, write_case  # type: ignore[import-not-found]
 
-from boomstab_bringup.lab.faultloop import FaultRun, fault_case_metrics, run_faulty_chain
-from boomstab_bringup.lab.rest_envelope import rest_traces
 from boomstab_controller.core.supervision import SupervisionParams, rest_envelope
+from boomstab_lab.faultloop import FaultRun, fault_case_metrics, run_faulty_chain
+from boomstab_lab.rest_envelope import rest_traces
 from boomstab_sim.core.scenario import load_scenario
 
 # case -> (a reason the supervision must give, detection time bound in s; None: tolerated)

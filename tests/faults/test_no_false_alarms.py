@@ -1,9 +1,9 @@
 """The supervision raises no false alarm on a healthy run.
 
 Every shipped scenario, fuzzy PD, no fault: not one step falls back after step 0. The
-thresholds were measured on the training suite (drift at rest: boomstab_bringup.lab.rest_envelope;
+thresholds were measured on the training suite (drift at rest: boomstab_lab.rest_envelope;
 noise statistic and range-floor rejections under the 0.625 bar transducer model:
-boomstab_bringup.lab.noise_floor) and are checked here on every shipped scenario. The paper
+boomstab_lab.noise_floor) and are checked here on every shipped scenario. The paper
 scenario with 0.5 bar of transducer noise does not fall back either: its rejections below the
 estimator's range floor while a port sits at the tank are noise-floor runs, shorter than 10.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from boomstab_bringup.lab.faultloop import run_faulty_chain, shipped_cores
+from boomstab_lab.faultloop import run_faulty_chain, shipped_cores
 from boomstab_sim.core.params import NoiseParams
 from boomstab_sim.core.scenario import load_scenario, scenario_dir
 

@@ -145,7 +145,7 @@ def test_bad_rest_parameters_are_a_value_error(change: dict[str, float]) -> None
 def test_rest_measurement_recovers_the_time_constants_of_synthetic_relaxations() -> None:
     import numpy as np  # noqa: PLC0415
 
-    from boomstab_bringup.lab.rest_envelope import (  # noqa: PLC0415
+    from boomstab_lab.rest_envelope import (  # noqa: PLC0415
         envelope_slack,
         required_time_constants,
         rest_traces,
@@ -259,7 +259,7 @@ def test_bad_rejection_parameters_are_a_value_error(change: dict[str, float]) ->
 def test_noise_measurement_matches_the_monitor_and_white_noise() -> None:
     import numpy as np  # noqa: PLC0415
 
-    from boomstab_bringup.lab.noise_floor import rejections, second_difference_rms  # noqa: PLC0415
+    from boomstab_lab.noise_floor import rejections, second_difference_rms  # noqa: PLC0415
 
     rng = np.random.default_rng(4)
     sigma = 0.625e5  # Pa

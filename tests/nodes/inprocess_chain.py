@@ -3,7 +3,7 @@
 Step k at t_k = (k * dt_ns) / 1e9 s, the time a ROS stamp carries: plant sample; estimator
 update with the measured work-port pressures, the operator command of t_k and the valve command
 of step k-1 (0 at step 0); controller update at t_k; the plant integrates [t_k, t_k+1] holding
-that command. ``boomstab_bringup.lab.closed_loop.run_closed_loop`` has the same order but uses
+that command. ``boomstab_lab.closed_loop.run_closed_loop`` has the same order but uses
 t_k = k * dt, which differs from the stamp time by one ulp in about 13 % of the steps (see
 docs/nodes.md), so the bit-for-bit comparison is made against this chain.
 """

@@ -11,7 +11,7 @@ estimator is gone from step 240 and answers those steps at once (no wall-clock t
 its estimate_timeout_s keeps the node's default).
 
 Fixed expectations, no timing allowances: every valve command equals the in-process faulty
-chain (:mod:`boomstab_bringup.lab.faultloop`, the same cores and faults) exactly; the controller
+chain (:mod:`boomstab_lab.faultloop`, the same cores and faults) exactly; the controller
 falls back at the steps the chain says (within two control periods of each fault), reports the
 reason on /diagnostics, and once the controller is gone the plant holds the valve at closed
 centre for exactly the remaining 10 steps (the boom's truth equals the chain's, which models
@@ -35,9 +35,9 @@ from nodes_support import (  # type: ignore[import-not-found]
     read_observations,
 )
 
-from boomstab_bringup.lab.faultloop import FaultRun, run_faulty_chain
 from boomstab_controller.core import load_controller_params
 from boomstab_estimator.core import load_estimator_params
+from boomstab_lab.faultloop import FaultRun, run_faulty_chain
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import load_scenario
 

@@ -4,7 +4,7 @@ One run (module fixture): plant_node and estimator_node started with ``python -m
 controller_node through its console script, and a slow fake recorder (the observer, which also
 stalls for a second once) that the plant may run at most RECORDER_WINDOW steps ahead of. The
 run is compared with the same cores chained in this process (tests/nodes/inprocess_chain.py)
-and with boomstab_bringup.lab.closed_loop.run_closed_loop.
+and with boomstab_lab.closed_loop.run_closed_loop.
 """
 
 from __future__ import annotations
@@ -126,7 +126,7 @@ def test_closed_loop_runner_orders_the_step_the_same_way(lockstep_run: LockstepR
     The 1-ulp time differences move the estimates by about 1e-12 relative; a different order
     (e.g. the estimator seeing u_valve of step k) moves them by far more.
     """
-    closed_loop = pytest.importorskip('boomstab_bringup.lab.closed_loop')
+    closed_loop = pytest.importorskip('boomstab_lab.closed_loop')
     from boomstab_controller.core import Controller, load_controller_params  # noqa: PLC0415
     from boomstab_estimator.core import Estimator, load_estimator_params  # noqa: PLC0415
     from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415

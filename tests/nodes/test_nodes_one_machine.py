@@ -15,9 +15,9 @@ import pytest
 from nodes_support import NodeLauncher, read_observations  # type: ignore[import-not-found]
 
 from boomstab_bringup.bringup import BringupOptions, node_specs
-from boomstab_bringup.lab.closed_loop import run_closed_loop
-from boomstab_bringup.lab.experiments import LoopSetup, run_knobs
 from boomstab_controller.core import load_controller_params
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.experiments import LoopSetup, run_knobs
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import load_scenario
 

@@ -3,7 +3,7 @@
 Each case runs a shipped scenario through the real cores and returns, per field, the sequence
 of values of every step: every field of every ``Estimate`` and every controller output (the
 cores' own objects, recorded as they come out), plus every array of the run's record
-(:class:`~boomstab_bringup.lab.closed_loop.RunRecord`: plant signals and the loop's estimator
+(:class:`~boomstab_sim.core.run_record.RunRecord`: plant signals and the loop's estimator
 and controller tables). :func:`digest` reduces them to a sha256 of the values' float64 bytes
 per field (strings: of their joined text) with a few sampled values for diagnosis; the golden
 file ``golden.json`` beside this module was written by ``record_golden.py`` from main before
@@ -27,16 +27,17 @@ from typing import Any
 import numpy as np
 import yaml
 
-from boomstab_bringup.lab import faultloop
-from boomstab_bringup.lab.closed_loop import RunRecord, run_closed_loop
-from boomstab_bringup.lab.experiments import (
+from boomstab_controller.core import Controller
+from boomstab_controller.core.supervision import SupervisedController
+from boomstab_estimator.core import Estimator
+from boomstab_lab import faultloop
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.experiments import (
     LoopSetup,
     controller_params_for,
     estimator_params_for,
 )
-from boomstab_controller.core import Controller
-from boomstab_controller.core.supervision import SupervisedController
-from boomstab_estimator.core import Estimator
+from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path, scenario_dir
 
 GOLDEN_PATH = Path(__file__).resolve().parent / 'golden.json'

@@ -12,11 +12,11 @@ import yaml
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from boomstab_bringup import cli
-from boomstab_bringup.commands.sim import build_controller
-from boomstab_bringup.lab.closed_loop import run_closed_loop
 from boomstab_bringup.recording import BagRecorder
 from boomstab_bringup.recording.loopbag import read_loop_bag, write_run_bag
 from boomstab_bringup.replay import ReplayError, load_topic_map, replay_bag
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.commands.sim import build_controller
 from boomstab_middleware.paramfile import ConfigError
 from boomstab_middleware.typestore import get_typestore
 from boomstab_sim.core.params import load_plant_params

@@ -20,11 +20,11 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 
 from boomstab_bringup import cli
-from boomstab_bringup.commands.sim import build_controller
-from boomstab_bringup.lab.closed_loop import run_closed_loop
 from boomstab_bringup.recording.bagread import read_bag
 from boomstab_bringup.recording.loopbag import write_run_bag
 from boomstab_bringup.replay import replay_bag
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.commands.sim import build_controller
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 

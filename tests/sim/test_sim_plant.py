@@ -7,11 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from boomstab_bringup.lab.closed_loop import run_closed_loop, summary_metrics
+from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_sim.core import model as m
 from boomstab_sim.core.calibration import run_open_loop
 from boomstab_sim.core.params import NoiseParams, load_plant_params
 from boomstab_sim.core.plant import Plant
+from boomstab_sim.core.run_record import summary_metrics
 from boomstab_sim.core.scenario import CommandStep, Scenario, load_scenario, paper_scenario_path
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from boomstab_bringup.commands.calibrate import write_param_file
+from boomstab_lab.commands.calibrate import write_param_file
 from boomstab_middleware.paramfile import ConfigError
 from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path, scenario_dir

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from boomstab_bringup import cli
-from boomstab_bringup.lab.sweep import SweepProgress
+from boomstab_lab.sweep import SweepProgress
 
 SHORT = Path(__file__).resolve().parent / 'short.yaml'
 

@@ -8,13 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from boomstab_bringup.lab.sweep import (
+from boomstab_lab.sweep import (
     SweepJob,
     chunk_indices,
     parse_controllers,
     sample_scenario,
 )
-from boomstab_bringup.lab.sweep_ranges import (
+from boomstab_lab.sweep_ranges import (
     default_ranges_path,
     load_sweep_ranges,
     sample_values,
@@ -108,7 +108,7 @@ def test_an_invalid_sampled_machine_names_the_sample(tmp_path: Path, paper: Scen
                   '  c: {fields: [coulomb_friction_n], min: 1.0, max: 2.2}\n'
                   '  s: {fields: [static_friction_n], min: 0.5, max: 1.0}\n')
     ranges = load_sweep_ranges(path)
-    from boomstab_bringup.lab.experiments import LoopSetup  # noqa: PLC0415
+    from boomstab_lab.experiments import LoopSetup  # noqa: PLC0415
     setup = LoopSetup.load()
     job = SweepJob(setup=setup, scenario=paper, ranges=ranges, seed=0)
     failures = []

@@ -14,11 +14,11 @@ from typing import Any
 import pytest
 
 from boomstab_bringup import cli
-from boomstab_bringup.lab.compare import CONTROLLED
-from boomstab_bringup.lab.experiments import LoopSetup
-from boomstab_bringup.lab.sweep import SweepJob, SweepProgress, run_sweep
-from boomstab_bringup.lab.sweep_ranges import load_sweep_ranges
-from boomstab_bringup.lab.sweep_report import summarise, table_csv, write_report
+from boomstab_lab.compare import CONTROLLED
+from boomstab_lab.experiments import LoopSetup
+from boomstab_lab.sweep import SweepJob, SweepProgress, run_sweep
+from boomstab_lab.sweep_ranges import load_sweep_ranges
+from boomstab_lab.sweep_report import summarise, table_csv, write_report
 
 SHORT = Path(__file__).resolve().parent / 'short.yaml'
 SEED = 20261217

@@ -18,7 +18,7 @@ controller/state                    boomstab_msgs/msg/ControllerState   every fi
 ==================================  ==================================  =====================
 
 :func:`write_run_bag` writes the same layout from an in-process
-:class:`~boomstab_bringup.lab.closed_loop.RunRecord` (for tests and for bags without middleware).
+:class:`~boomstab_sim.core.run_record.RunRecord` (for tests and for bags without middleware).
 """
 
 from __future__ import annotations
@@ -34,6 +34,9 @@ import numpy.typing as npt
 from boomstab_bringup.recording.bag_writer import BagRecorder
 from boomstab_bringup.recording.bagread import read_bag
 from boomstab_middleware.typestore import get_typestore
+from boomstab_sim.core.params import PlantParams
+from boomstab_sim.core.run_record import RunRecord
+from boomstab_sim.core.scenario import Scenario
 
 __all__ = ['LoopBag', 'read_loop_bag', 'run_record_from_bag', 'write_run_bag']
 
@@ -155,17 +158,16 @@ def read_loop_bag(path: str | Path, *, namespace: str = '/boom',
                       for table, columns in tables.items()})
 
 
-def run_record_from_bag(loop: LoopBag, *, scenario: Any, plant_params: Any) -> Any:
-    """A :class:`~boomstab_bringup.lab.closed_loop.RunRecord` of a bag, for the plant's metrics."""
-    from boomstab_bringup.lab.closed_loop import RunRecord  # noqa: PLC0415 - imports the plant
-
+def run_record_from_bag(loop: LoopBag, *, scenario: Scenario,
+                        plant_params: PlantParams) -> RunRecord:
+    """A :class:`~boomstab_sim.core.run_record.RunRecord` of a bag, for the plant's metrics."""
     dt = float(np.median(np.diff(loop.t))) if loop.t.size > 1 else 1e-3
     return RunRecord(scenario=scenario, plant_params=scenario.plant_params(plant_params), dt=dt,
                      t=loop.t, signals=dict(loop.signals), estimator=dict(loop.estimator),
                      controller=dict(loop.controller))
 
 
-def write_run_bag(record: Any, path: str | Path, *, namespace: str = '/boom',
+def write_run_bag(record: RunRecord, path: str | Path, *, namespace: str = '/boom',
                   flush_period_s: float = 0.5) -> Path:
     """Write an in-process run (RunRecord) as the bringup would have recorded it."""
     typestore = get_typestore()

@@ -11,7 +11,7 @@ linearly over ``resume_blend_s``, so the valve command never jumps by more than
 The tests, each evaluated every step (``SensorMonitor``; healthy maxima measured on the shipped
 plant: every shipped scenario with fuzzy PD, the training and evaluation suites also with no
 control; the transducer model of the training and evaluation suites is 0.625 bar white noise
-per sample after a 0.5 ms lag, ``boomstab_bringup.lab.noise_floor``):
+per sample after a 0.5 ms lag, ``boomstab_lab.noise_floor``):
 
 - **age**: the newest estimate is older than ``max_input_age_s`` (one control period): a
   missing, dropped or delayed estimate is unusable from the second step without it;
@@ -50,7 +50,7 @@ per sample after a 0.5 ms lag, ``boomstab_bringup.lab.noise_floor``):
   with a time constant no shorter than ``rest_tau_min_s`` (2.4 s), give or take
   ``rest_band_pa`` (1.5 bar) (:func:`rest_envelope`); a mean outside is a drift or bias. The
   numbers come from the training suite's healthy rests (no control and fuzzy PD,
-  ``boomstab_bringup.lab.rest_envelope``): highest mean at rest 65.3 bar, longest time
+  ``boomstab_lab.rest_envelope``): highest mean at rest 65.3 bar, longest time
   constant admitted 4.81 s (falling) and 5.58 s (rising), noise excursion of the mean 0.69
   bar; smallest distance of a healthy mean from the envelope 1.05 bar there. It cannot see a
   drift that stays inside the envelope: one toward an equilibrium no faster than the

@@ -77,7 +77,7 @@ def accuracy_from_run(record: Any) -> dict[str, float]:
 
     ``record`` needs mappings ``estimator`` (``p_chamber_piston``, ``p_chamber_rod``, ``x_hat``)
     and ``signals`` (the plant truth ``p_chamber_piston``, ``p_chamber_rod``, ``position``), as
-    ``boomstab_bringup.lab.closed_loop.RunRecord`` has.
+    ``boomstab_sim.core.run_record.RunRecord`` has.
     """
     estimate = record.estimator
     if not estimate:

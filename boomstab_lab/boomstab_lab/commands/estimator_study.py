@@ -27,8 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from boomstab_bringup.commands.options import add_parameter_file_options
-from boomstab_bringup.lab.estimator_study import (
+from boomstab_estimator.core import load_estimator_params
+from boomstab_lab.commands.options import add_parameter_file_options
+from boomstab_lab.estimator_study import (
     TRANSDUCER_NOISE,
     accuracy_row,
     commissioning_data,
@@ -36,7 +37,6 @@ from boomstab_bringup.lab.estimator_study import (
     run_scenario,
     sensitivity_table,
 )
-from boomstab_estimator.core import load_estimator_params
 from boomstab_sim.core.params import NoiseParams, load_plant_params
 from boomstab_sim.core.scenario import CommandStep, Scenario, load_scenario, scenario_dir
 

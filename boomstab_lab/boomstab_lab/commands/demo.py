@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from boomstab_bringup.bringup import BringupOptions, run_bringup
-from boomstab_bringup.lab.report import ReportRun, write_report
+from boomstab_lab.report import ReportRun, write_report
 
 NAME = 'demo'
 HELP = ('run the bringup on the paper scenario without control and with fuzzy PD, replay the '

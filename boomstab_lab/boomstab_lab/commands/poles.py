@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from boomstab_bringup.commands.options import add_parameter_file_options
+from boomstab_lab.commands.options import add_parameter_file_options
 from boomstab_sim.core.calibration import OPERATING_POINT_S, PAPER_POLE, run_open_loop
 from boomstab_sim.core.linearize import dominant_pole_pair, linearize, pole_table
 from boomstab_sim.core.params import load_plant_params, pack_params
@@ -58,8 +58,8 @@ def run(args: argparse.Namespace) -> int:
                 continue
             print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  wn {wn:10.1f}  zeta {zeta:7.4f}')
     if args.controller != 'none':
-        from boomstab_bringup.lab.experiments import LoopSetup  # noqa: PLC0415
-        from boomstab_bringup.lab.poles import (  # noqa: PLC0415 - needs all cores
+        from boomstab_lab.experiments import LoopSetup  # noqa: PLC0415
+        from boomstab_lab.poles import (  # noqa: PLC0415 - needs all cores
             pole_table_text,
             table5_poles,
         )

@@ -27,13 +27,13 @@ from typing import Any
 
 import numpy as np
 
-from boomstab_bringup.lab.closed_loop import RunRecord, run_event_metrics
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
 from boomstab_estimator.core import Estimator, EstimatorParams
 from boomstab_sim.core.faults import MessageFaults, SensorFaults, kill_steps
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.plant import Plant, PlantSample
+from boomstab_sim.core.run_record import RunRecord, run_event_metrics
 from boomstab_sim.core.scenario import Scenario, control_times, load_scenario
 
 __all__ = ['FaultRun', 'fault_case_metrics', 'run_faulty_chain', 'shipped_cores']

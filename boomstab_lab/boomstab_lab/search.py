@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from boomstab_bringup.lab.experiments import (
+from boomstab_controller.core import ControllerParams, load_controller_params
+from boomstab_lab.experiments import (
     Evaluation,
     Knobs,
     LoopSetup,
@@ -27,8 +28,7 @@ from boomstab_bringup.lab.experiments import (
     off_key,
     off_point,
 )
-from boomstab_bringup.lab.objective import EVENT_NAMES
-from boomstab_controller.core import ControllerParams, load_controller_params
+from boomstab_lab.objective import EVENT_NAMES
 
 __all__ = [
     'Dimension',
@@ -310,7 +310,7 @@ def render_controller_file(best: Mapping[str, Evaluation], *, provenance: Iterab
              'core/params.py).',
              '# Gains act on the estimator\'s physical high-passed x_error (m) and dx_error '
              '(m/s): kp in 1/m, kd in s/m.',
-             '# Written by `boomstab tune` (boomstab_bringup/lab/search.py, docs/tuning.md):']
+             '# Written by `boomstab tune` (boomstab_lab/boomstab_lab/search.py, docs/tuning.md):']
     lines += [f'#   {line}' for line in provenance]
     lines += [
         '# Key /**/controller_node: any namespace (rcl reads a bare key as the root one).',

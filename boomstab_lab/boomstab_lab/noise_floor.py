@@ -15,7 +15,7 @@ This module runs healthy scenarios through the in-process lockstep chain with th
 rejected and rest tests disabled (so the runs are the controlled ones whatever the
 thresholds) and prints, per run, the largest noise statistic of either port, the number of
 rejected steps, the deepest reading below the floor and the longest rejected run.
-``python -m boomstab_bringup.lab.noise_floor --suite training`` (modes ``off`` and
+``python -m boomstab_lab.noise_floor --suite training`` (modes ``off`` and
 ``fuzzy_pd``); the shipped thresholds were taken from the training suite and checked on the
 evaluation suite (docs/faults.md).
 """
@@ -83,8 +83,8 @@ def rejections(published_pa: np.ndarray, *, floor_pa: float, top_pa: float) -> R
 
 def main(argv: list[str] | None = None) -> int:
     """Print each healthy run's noise statistic and range-floor rejections."""
-    from boomstab_bringup.lab.experiments import suite_paths  # noqa: PLC0415
-    from boomstab_bringup.lab.faultloop import healthy_runs, shipped_cores  # noqa: PLC0415
+    from boomstab_lab.experiments import suite_paths  # noqa: PLC0415
+    from boomstab_lab.faultloop import healthy_runs, shipped_cores  # noqa: PLC0415
     from boomstab_sim.core.scenario import scenario_dir  # noqa: PLC0415
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

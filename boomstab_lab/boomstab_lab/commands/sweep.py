@@ -2,7 +2,7 @@
 
 Runs off and the chosen controllers (default all: pd, fuzzy_pd, pressure_feedback) on
 ``--samples N`` variants of the scenario's machine, drawn from the ranges file
-(``boomstab_bringup/config/sweep_ranges.yaml`` by default) with sample i's values from
+(``boomstab_lab/config/sweep_ranges.yaml`` by default) with sample i's values from
 ``(seed, i)`` alone; on every core of this machine (``--workers``) or on a Dask scheduler
 (``--scheduler ADDRESS``). Writes ``DIR/table.csv``, ``DIR/sweep.json``, ``DIR/report.md``
 and PNG figures; the same seed gives the same files whatever the workers or the scheduler.
@@ -16,18 +16,18 @@ import sys
 import time
 from pathlib import Path
 
-from boomstab_bringup.commands.options import add_scenario_option
-from boomstab_bringup.lab.compare import MODES
-from boomstab_bringup.lab.experiments import LoopSetup
-from boomstab_bringup.lab.sweep import (
+from boomstab_lab.commands.options import add_scenario_option
+from boomstab_lab.compare import MODES
+from boomstab_lab.experiments import LoopSetup
+from boomstab_lab.sweep import (
     SweepJob,
     SweepProgress,
     default_workers,
     parse_controllers,
     run_sweep,
 )
-from boomstab_bringup.lab.sweep_ranges import load_sweep_ranges
-from boomstab_bringup.lab.sweep_report import write_report
+from boomstab_lab.sweep_ranges import load_sweep_ranges
+from boomstab_lab.sweep_report import write_report
 from boomstab_middleware.paramfile import ConfigError
 
 NAME = 'sweep'

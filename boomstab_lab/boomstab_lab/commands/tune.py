@@ -1,6 +1,6 @@
 """``boomstab tune``: the documented search for every controlled mode's parameters.
 
-Runs :func:`boomstab_bringup.lab.search.search` (grid, then compass refinement; deterministic,
+Runs :func:`boomstab_lab.search.search` (grid, then compass refinement; deterministic,
 no random numbers; bounded; time-boxed, the same budget per mode) on the **training suite**
 (``boomstab_sim/config/scenarios/paper.yaml`` and ``train_*.yaml``; the evaluation suite's
 ``eval_*.yaml`` are never read), for ``pd``, ``pressure_feedback`` and ``fuzzy_pd`` (which also
@@ -27,8 +27,9 @@ import shutil
 import sys
 from pathlib import Path
 
-from boomstab_bringup.commands.options import add_parameter_file_options
-from boomstab_bringup.lab.experiments import (
+from boomstab_controller.core.params import default_params_path
+from boomstab_lab.commands.options import add_parameter_file_options
+from boomstab_lab.experiments import (
     AUTHORITY_VARIANTS,
     Evaluation,
     Knobs,
@@ -36,15 +37,14 @@ from boomstab_bringup.lab.experiments import (
     authority_markdown,
     evaluate_many,
 )
-from boomstab_bringup.lab.objective import EVENT_NAMES, PAPER_REDUCTIONS
-from boomstab_bringup.lab.search import (
+from boomstab_lab.objective import EVENT_NAMES, PAPER_REDUCTIONS
+from boomstab_lab.search import (
     SearchResult,
     SearchSpace,
     default_search_space,
     render_controller_file,
     search,
 )
-from boomstab_controller.core.params import default_params_path
 
 NAME = 'tune'
 HELP = ('search the gains of fuzzy_pd, pd and pressure_feedback on the training suite (grid + '
@@ -113,7 +113,7 @@ def _search_markdown(results: dict[str, SearchResult], setup: LoopSetup) -> str:
              + ' / '.join(f'{PAPER_REDUCTIONS[n][0]:.1f}' for n in EVENT_NAMES)
              + ', settling ' + ' / '.join(f'{PAPER_REDUCTIONS[n][1]:.1f}' for n in EVENT_NAMES)
              + '), final shift, never-worse violations over all cases, cost (lower is better, '
-             'boomstab_bringup/lab/objective.py).', '']
+             'boomstab_lab/boomstab_lab/objective.py).', '']
     for mode, result in results.items():
         lines += [f'## {mode}: {len(result.history)} candidates in {result.elapsed_s:.0f} s'
                   f'{" (stopped by the time box)" if result.stopped_by_time else ""}', '',

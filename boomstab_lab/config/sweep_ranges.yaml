@@ -1,4 +1,4 @@
-# Ranges of the plant variations `boomstab sweep` draws (boomstab_bringup.lab.sweep_ranges).
+# Ranges of the plant variations `boomstab sweep` draws (boomstab_lab.sweep_ranges).
 # Plain YAML, like the scenario files: every variant is the scenario's machine (plant_node.yaml
 # with the scenario's own plant_scales and overrides) with these factors applied through the
 # scenario's `mass_scale`, `plant_scales` and `noise` keys, so each variant is one machine

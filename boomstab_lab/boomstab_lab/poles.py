@@ -2,7 +2,7 @@
 
 The seed's Section 6 linearises the system at a +100 % command step (boom velocity as output)
 with and without its controller. Here the loop of
-:func:`boomstab_bringup.lab.closed_loop.run_closed_loop` is linearised as it runs, one control
+:func:`boomstab_lab.closed_loop.run_closed_loop` is linearised as it runs, one control
 period at a time:
 
 1. The loop (same order as ``run_closed_loop``: sample, estimator, controller, advance) runs the
@@ -46,9 +46,9 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from boomstab_bringup.lab.experiments import LoopSetup, controller_params_for, estimator_params_for
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_estimator.core import Estimator
+from boomstab_lab.experiments import LoopSetup, controller_params_for, estimator_params_for
 from boomstab_sim.core import model as m
 from boomstab_sim.core.calibration import OPERATING_POINT_S, PAPER_POLE
 from boomstab_sim.core.params import PlantParams

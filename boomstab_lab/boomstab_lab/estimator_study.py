@@ -25,11 +25,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from boomstab_bringup.lab.closed_loop import RunRecord, run_closed_loop
 from boomstab_estimator.core import EstimatorParams
 from boomstab_estimator.core.accuracy import estimator_accuracy, targets_met
 from boomstab_estimator.core.identify import CommissioningData, run_estimator
+from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_sim.core.params import NoiseParams, PlantParams
+from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import Scenario
 
 __all__ = [
@@ -213,7 +214,7 @@ def drift_run(params: EstimatorParams, plant: PlantParams, *, seed: int = 7,
     """The position error along a seeded operator-like sequence of ``duration_s``.
 
     The uncontrolled plant (valve command = operator command) and the estimator in one loop,
-    with the lockstep timing of :func:`~boomstab_bringup.lab.closed_loop.run_closed_loop`;
+    with the lockstep timing of :func:`~boomstab_lab.closed_loop.run_closed_loop`;
     ``end_stop_share`` of the operator's moves go to an end stop (:class:`Operator`).
 
     Returns:

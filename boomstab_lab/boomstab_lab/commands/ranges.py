@@ -27,8 +27,6 @@ from typing import Any
 
 import numpy as np
 
-from boomstab_bringup.commands.options import add_parameter_file_options
-from boomstab_bringup.lab.closed_loop import run_closed_loop
 from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
 from boomstab_estimator.core.param_text import rewrite_parameters
 from boomstab_estimator.core.ranges import (
@@ -36,6 +34,8 @@ from boomstab_estimator.core.ranges import (
     ranges_from_signals,
     render_ranges_file,
 )
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.commands.options import add_parameter_file_options
 from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.scenario import CommandStep, Scenario
 

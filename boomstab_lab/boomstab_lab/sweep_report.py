@@ -1,9 +1,9 @@
 """A sweep's report: the per-sample table, the per-controller summary, the figures.
 
 The reductions are the ones ``boomstab compare --suite`` reports
-(:func:`boomstab_bringup.lab.compare.suite_summary`): per scored event (a start or a stop held
+(:func:`boomstab_lab.compare.suite_summary`): per scored event (a start or a stop held
 >= 0.5 s) the relative reduction of the P1 overshoot and of the settling time against ``off``
-on the same variant (:func:`boomstab_bringup.lab.objective.relative_reduction`, %, positive =
+on the same variant (:func:`boomstab_lab.objective.relative_reduction`, %, positive =
 better than no control), and per sample their mean (each clipped to [-200, 100] %) and worst.
 "Worse than off" is the project's never-worse check (some scored event worse than off by more
 than 2 % relative). Nothing here depends on the worker count or the scheduler: the same seed
@@ -26,9 +26,9 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
 
-from boomstab_bringup.lab.compare import CONTROLLED, LABELS
-from boomstab_bringup.lab.objective import NEVER_WORSE_PCT
-from boomstab_bringup.lab.sweep_ranges import SweepRanges
+from boomstab_lab.compare import CONTROLLED, LABELS
+from boomstab_lab.objective import NEVER_WORSE_PCT
+from boomstab_lab.sweep_ranges import SweepRanges
 
 __all__ = [
     'event_labels',

@@ -17,7 +17,7 @@ disabled, so that the runs are the healthy ones whatever the envelope):
 - for a given :class:`SupervisionParams`, the smallest distance of a healthy mean from the
   envelope (:func:`envelope_slack`; negative is a false alarm).
 
-``python -m boomstab_bringup.lab.rest_envelope --suite training`` prints them per run (modes
+``python -m boomstab_lab.rest_envelope --suite training`` prints them per run (modes
 ``off`` and ``fuzzy_pd``); the shipped thresholds were taken from the training suite and
 checked on the evaluation suite (docs/faults.md).
 """
@@ -163,8 +163,8 @@ def envelope_slack(traces: list[RestTrace], params: SupervisionParams) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     """Print each healthy run's rest maxima, needed time constants and slack."""
-    from boomstab_bringup.lab.experiments import suite_paths  # noqa: PLC0415
-    from boomstab_bringup.lab.faultloop import healthy_runs  # noqa: PLC0415
+    from boomstab_lab.experiments import suite_paths  # noqa: PLC0415
+    from boomstab_lab.faultloop import healthy_runs  # noqa: PLC0415
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--suite', default='training', help='training or evaluation')

@@ -15,9 +15,8 @@ import argparse
 import json
 from pathlib import Path
 
-from boomstab_bringup.commands.options import add_parameter_file_options, add_scenario_option
-from boomstab_bringup.lab.closed_loop import write_metrics
-from boomstab_bringup.lab.compare import (
+from boomstab_lab.commands.options import add_parameter_file_options, add_scenario_option
+from boomstab_lab.compare import (
     metrics_document,
     plot_comparison,
     render_report,
@@ -26,8 +25,9 @@ from boomstab_bringup.lab.compare import (
     suite_markdown,
     targets,
 )
-from boomstab_bringup.lab.experiments import SUITES, LoopSetup, map_jobs
-from boomstab_bringup.lab.poles import table5_poles
+from boomstab_lab.experiments import SUITES, LoopSetup, map_jobs
+from boomstab_lab.poles import table5_poles
+from boomstab_sim.core.run_record import write_metrics
 
 NAME = 'compare'
 HELP = ('run off, pd, fuzzy_pd and pressure_feedback on one scenario (report.md with Tables 5-6 '

@@ -1,6 +1,6 @@
 """The ranges of a sweep's plant variations, and sample i's variant of a scenario.
 
-A ranges file (``boomstab_bringup/config/sweep_ranges.yaml``) is a plain mapping with up to
+A ranges file (``boomstab_lab/config/sweep_ranges.yaml``) is a plain mapping with up to
 three sections, each entry ``{min, max, distribution}`` (``uniform`` by default, or
 ``log_uniform``)::
 
@@ -113,9 +113,9 @@ class SweepRanges:
 
 
 def default_ranges_path() -> Path:
-    """The shipped ``boomstab_bringup/config/sweep_ranges.yaml``."""
-    return shipped_config_path('boomstab_bringup', 'sweep_ranges.yaml',
-                               source_package_dir=Path(__file__).resolve().parents[2])
+    """The shipped ``boomstab_lab/config/sweep_ranges.yaml``."""
+    return shipped_config_path('boomstab_lab', 'sweep_ranges.yaml',
+                               source_package_dir=Path(__file__).resolve().parents[1])
 
 
 def _entry(path: Path, name: str, raw: Any, *, extra: frozenset[str] = frozenset()

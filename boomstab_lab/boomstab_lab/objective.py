@@ -1,6 +1,7 @@
 """The score of a closed-loop run: Table 6 reductions against no control, and the targets.
 
-Everything here reads run summaries (``closed_loop.summary_metrics`` dicts), never records:
+Everything here reads run summaries (``boomstab_sim.core.run_record.summary_metrics`` dicts),
+never records:
 the paper's Table 6 rows, the relative reductions of P1 overshoot and settling time per event
 against the ``off`` run of the same machine, the final-position shift, and :func:`objective`,
 the cost the search minimises.

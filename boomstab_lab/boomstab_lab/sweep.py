@@ -25,9 +25,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any, Final, TextIO
 
-from boomstab_bringup.lab.compare import CONTROLLED, MODES, run_comparison, suite_summary
-from boomstab_bringup.lab.experiments import LoopSetup
-from boomstab_bringup.lab.sweep_ranges import SweepRanges, sample_values, variant_scenario
+from boomstab_lab.compare import CONTROLLED, MODES, run_comparison, suite_summary
+from boomstab_lab.experiments import LoopSetup
+from boomstab_lab.sweep_ranges import SweepRanges, sample_values, variant_scenario
 from boomstab_sim.core.scenario import Scenario
 
 __all__ = [

@@ -17,11 +17,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from boomstab_bringup.commands.options import add_parameter_file_options, add_scenario_option
-from boomstab_bringup.lab.closed_loop import run_closed_loop, summary_metrics, write_metrics
-from boomstab_bringup.lab.plots import plot_run
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.commands.options import add_parameter_file_options, add_scenario_option
+from boomstab_lab.plots import plot_run
 from boomstab_sim.core.calibration import PAPER_NO_CONTROL
 from boomstab_sim.core.params import NoiseParams, load_plant_params
+from boomstab_sim.core.run_record import summary_metrics, write_metrics
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 NAME = 'sim'

@@ -1,6 +1,6 @@
 """Closed-loop experiments: one candidate setting (:class:`Knobs`) run and scored.
 
-Everything here chains the real cores through :func:`boomstab_bringup.lab.closed_loop.
+Everything here chains the real cores through :func:`boomstab_lab.closed_loop.
 run_closed_loop` (plant -> estimator -> controller), so a tuned parameter set behaves the same
 in ``boomstab sim``, ``boomstab compare`` and the nodes. :class:`LoopSetup` holds the fixed
 parts (scenario, parameter files), :func:`run_knobs` runs one candidate, :func:`evaluate`
@@ -20,8 +20,10 @@ from typing import Any, Final
 
 import numpy as np
 
-from boomstab_bringup.lab.closed_loop import RunRecord, run_closed_loop, summary_metrics
-from boomstab_bringup.lab.objective import (
+from boomstab_controller.core import Controller, ControllerParams, load_controller_params
+from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
+from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.objective import (
     EVENT_NAMES,
     PAPER_REDUCTIONS,
     case_cost,
@@ -29,9 +31,8 @@ from boomstab_bringup.lab.objective import (
     never_worse_violations,
     reductions,
 )
-from boomstab_controller.core import Controller, ControllerParams, load_controller_params
-from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
 from boomstab_sim.core.params import PlantParams, load_plant_params
+from boomstab_sim.core.run_record import RunRecord, summary_metrics
 from boomstab_sim.core.scenario import Scenario, load_scenario, paper_scenario_path, scenario_dir
 
 __all__ = [

@@ -28,9 +28,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
 
-from boomstab_bringup.lab.closed_loop import RunRecord
-from boomstab_bringup.lab.experiments import Knobs, LoopSetup, run_knobs, run_summary
-from boomstab_bringup.lab.objective import (
+from boomstab_lab.experiments import Knobs, LoopSetup, run_knobs, run_summary
+from boomstab_lab.objective import (
     EVENT_NAMES,
     FINAL_SHIFT_LIMIT_M,
     NEVER_WORSE_PCT,
@@ -42,7 +41,8 @@ from boomstab_bringup.lab.objective import (
     reductions,
     scored_events,
 )
-from boomstab_bringup.lab.poles import ClosedLoopPoles
+from boomstab_lab.poles import ClosedLoopPoles
+from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import Scenario
 
 __all__ = [
@@ -271,7 +271,7 @@ def render_report(comparison: Comparison, met: Mapping[str, Any], *,
                   table5_markdown(poles), '',
                   'Discrete closed loop (plant + estimator + controller, 1 ms) linearised at '
                   f'{poles["off"].t_operating_s:.2f} s; fuzzy gains frozen at their scheduled '
-                  'value there (boomstab_bringup/lab/poles.py).', '']
+                  'value there (boomstab_lab/boomstab_lab/poles.py).', '']
     if figures:
         lines += ['## Figures', '']
         lines += [f'![{path.stem}]({path.name})' for path in figures]

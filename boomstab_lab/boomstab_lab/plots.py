@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 
-from boomstab_bringup.lab.closed_loop import RunRecord
+from boomstab_sim.core.run_record import RunRecord
 
 __all__ = ['plot_run']
 

@@ -1,0 +1,1 @@
+"""The research subcommands of ``boomstab``, registered under the ``boomstab.commands`` group."""
