@@ -68,8 +68,10 @@ $(STAMP): requirements.txt $(foreach p,$(PACKAGES),$(p)/setup.py $(p)/setup.cfg)
 	    --config-settings editable_mode=compat $(foreach p,$(PACKAGES),-e ./$(p))
 	touch $(STAMP)
 
+# ruff, and the layering contracts of pyproject.toml [tool.importlinter] (import-linter).
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports --no-cache
 
 typecheck: $(STAMP)
 	$(BIN)/mypy boomstab_middleware/boomstab_middleware boomstab_sim/boomstab_sim \

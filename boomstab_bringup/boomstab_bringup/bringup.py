@@ -47,6 +47,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from boomstab_bringup.standalone import standalone_main
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
 from boomstab_middleware.paramfile import ConfigError, shipped_config_path
 
@@ -588,8 +589,6 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ros2 run boomstab_bringup bringup``."""
-    from boomstab_bringup.cli import standalone_main  # noqa: PLC0415 (cli imports commands)
-
     return standalone_main('bringup', __doc__.split('\n')[0], add_arguments, run, argv)
 
 

@@ -18,7 +18,7 @@ import importlib.metadata
 import logging
 import pkgutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from types import ModuleType
 
 from boomstab_bringup import commands
@@ -57,27 +57,6 @@ def build_parser() -> argparse.ArgumentParser:
         module.add_arguments(sub)
         sub.set_defaults(_run=module.run)
     return parser
-
-
-def standalone_main(
-    prog: str,
-    description: str,
-    add_arguments: Callable[[argparse.ArgumentParser], None],
-    run: Callable[[argparse.Namespace], int],
-    argv: Sequence[str] | None = None,
-) -> int:
-    """One command as its own executable (``ros2 run boomstab_bringup bringup``, ``replay``).
-
-    Same error rule as ``boomstab``: a bad file is one line on stderr and exit status 2.
-    """
-    parser = argparse.ArgumentParser(prog=prog, description=description)
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except ConfigError as exc:
-        print(f'{prog}: error: {exc}', file=sys.stderr)
-        return 2
 
 
 def main(argv: Sequence[str] | None = None) -> int:

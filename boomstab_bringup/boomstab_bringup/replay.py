@@ -35,6 +35,7 @@ import numpy as np
 
 from boomstab_bringup.recording import BagRecorder, qos_profile
 from boomstab_bringup.recording.bagread import BagContents, BagReadError, read_bag
+from boomstab_bringup.standalone import standalone_main
 from boomstab_middleware.paramfile import ConfigError, read_yaml
 from boomstab_middleware.typestore import get_typestore
 
@@ -504,8 +505,6 @@ def _print_summary(result: ReplayResult) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``replay`` executable (``ros2 run boomstab_bringup replay``)."""
-    from boomstab_bringup.cli import standalone_main  # noqa: PLC0415 (cli imports commands)
-
     return standalone_main('replay', __doc__.split('\n')[0], add_arguments, run, argv)
 
 
