@@ -67,7 +67,7 @@
     cbv_opening_exponent: 1.0925             # 1, metering area ~ opening**n (not identified, datasheet value: here the simulated rig's nominal, plant_node.yaml)
     cbv_pilot_time_constant_s: 0.496207      # s, identified (boomstab identify): 95 % [0.4288, 0.5742], start 0.4729
     cbv_rod_pilot_time_constant_s: 0.132457  # s, identified (boomstab identify): 95 % [0.114, 0.1539], start 0.1295
-    cbv_port_referenced: true                # the valve-side port on the poppet back adds (1 + alpha) x its pressure to the setting (cartridge datasheet)
+    cbv_port_referenced: false               # vented cartridges: the seed's Eq. 5 in gauge pressures, port 2 does not enter (cartridge datasheet: here the simulated rig's, plant_node.yaml)
     # --- stop modes (Eqs. 25-27)
     stop_after_extension_rod_source: valve_block # the centre leakage vents P_we after the stop, the rod-side CBV closes and holds P2 (Eq. 25 while it is open; docs/estimator.md)
     stop_after_retraction_piston_source: valve_block # P1 = P_we (Eq. 26) while the piston-side CBV is open, held once it closes

@@ -4,7 +4,7 @@ On a rig the constants ``boomstab identify`` cannot determine (spool dynamics, c
 counterbalance cartridge data, hose and dead volumes, centre leakage) come from datasheets and
 drawings. The simulated rig's datasheets ARE its parameter file, so this copies those constants
 from ``plant_node.yaml`` into the estimator file, each labelled as such, plus the stop-mode
-choices for a centre-leaking spool with port-referenced counterbalance cartridges. The fitted
+choices for a centre-leaking spool with vented counterbalance cartridges. The fitted
 constants get the datasheet value only as the start of the fit. Usage (repository root):
 ``.venv/bin/python boomstab_estimator/scripts/datasheet_from_plant.py SRC DST``.
 """
@@ -68,9 +68,9 @@ def datasheet_values() -> dict[str, tuple[Any, str]]:
                                           f'({START})'),
             'cbv_rod_pilot_time_constant_s': (cbv_pilot_time_constant_s(p, p.cbv_rod_span_pa),
                                               f's, rod-side pilot chamber, C/G ({START})'),
-            'cbv_port_referenced': (True, 'the valve-side port on the poppet back adds (1 + '
-                                          'alpha) x its pressure to the setting (cartridge '
-                                          'datasheet)'),
+            'cbv_port_referenced': (False, 'vented cartridges: the seed\'s Eq. 5 in gauge '
+                                           'pressures, port 2 does not enter (cartridge '
+                                           f'datasheet: {SHEET})'),
             'stop_after_extension_rod_source': (
                 'valve_block', 'the centre leakage vents P_we after the stop, the rod-side CBV '
                                'closes and holds P2 (Eq. 25 while it is open; docs/estimator.md)'),
