@@ -128,7 +128,8 @@ def test_once_the_pilots_have_decayed_the_cbvs_close_and_hold_the_load(
     t, x = _rest_after(shipped, command, stop_s)
     k = _closed_for_good(t, x, stop_s)
     # Closed within the hold, early enough to watch them hold for 10 s ...
-    assert t[k] <= t[-1] - CREEP_SPAN_S, f'the CBVs are still open {t[-1] - stop_s:.0f} s on'
+    assert k < t.size and t[k] <= t[-1] - CREEP_SPAN_S, (
+        f'the CBVs are still open {t[-1] - CREEP_SPAN_S - stop_s:.0f} s after the stop')
     # ... and the boom does not creep more than 1 mm in 10 s at rest, from 1 s after the stop
     # (the ring has died) on, whether the pilots still hold the CBVs open or not.
     assert _largest_creep(t, x[:, m.S_X], stop_s + 1.0) <= CREEP_LIMIT_M
