@@ -125,8 +125,9 @@ EXTENSION = (CommandStep(t=0.0, u=0.0), CommandStep(t=2.0, u=1.0), CommandStep(t
     pytest.param(RETRACTION, 12.0, id='after_retraction', marks=pytest.mark.xfail(
         strict=True, reason='measured: the trapped work ports pilot each other\'s CBV open; the '
         'piston-side one closes 8 s after the stop, the rod-side one is still at 0.21 of its '
-        'stroke 40 s after it (P2 12.6 + 3 x P_we 9.9 bar, above its 34.8 bar setting), and '
-        'from 13 s the boom creeps 1.435 mm in 10 s on the spool centre leakage')),
+        'stroke 40 s after it (P2 12.6 + 3 x P_we 9.9 bar, above its 36.4 bar setting and '
+        '1.7 bar friction), and from 13 s the boom creeps 1.435 mm in 10 s on the spool '
+        'centre leakage')),
     pytest.param(EXTENSION, 5.0, id='after_extension'),
 ])
 def test_once_the_pilots_have_decayed_the_cbvs_close_and_hold_the_load(
