@@ -21,43 +21,43 @@ from boomstab_lab.poles import table5_poles
 #: (overshoot %, settling s) per mode and event: ``boomstab compare`` on the shipped files.
 TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {
     'off': {
-        'extend_start': (47.54, 0.432),
-        'extend_stop': (33.11, 0.42),
-        'retract_start': (58.3, 0.569),
-        'retract_stop': (38.43, 0.487),
+        'extend_start': (55.01, 0.331),
+        'extend_stop': (35.32, 0.660),
+        'retract_start': (68.87, 0.518),
+        'retract_stop': (31.02, 0.790),
     },
     'pd': {
-        'extend_start': (42.23, 0.367),
-        'extend_stop': (13.05, 0.26),
-        'retract_start': (62.89, 0.591),
-        'retract_stop': (37.86, 0.427),
+        'extend_start': (56.26, 0.329),
+        'extend_stop': (25.64, 2.357),
+        'retract_start': (69.30, 0.538),
+        'retract_stop': (21.93, 0.695),
     },
     'fuzzy_pd': {
-        'extend_start': (37.79, 0.31),
-        'extend_stop': (12.9, 0.232),
-        'retract_start': (63.29, 0.592),
-        'retract_stop': (37.54, 0.445),
+        'extend_start': (54.63, 0.325),
+        'extend_stop': (25.13, 2.302),
+        'retract_start': (69.09, 0.543),
+        'retract_stop': (12.57, 0.648),
     },
     'pressure_feedback': {
-        'extend_start': (31.43, 0.138),
-        'extend_stop': (12.17, 4.939),
-        'retract_start': (41.63, 0.471),
-        'retract_stop': (67.94, 1.795),
+        'extend_start': (50.35, 0.247),
+        'extend_stop': (20.76, 4.999),
+        'retract_start': (53.56, 0.473),
+        'retract_stop': (49.81, 2.998),
     },
 }
 #: Paper targets the fuzzy PD meets: {event: (overshoot met, settling met)}.
 FUZZY_MET: Final[dict[str, tuple[bool, bool]]] = {
-    'extend_start': (True, False),
-    'extend_stop': (True, True),
+    'extend_start': (False, False),
+    'extend_stop': (False, False),
     'retract_start': (False, False),
-    'retract_stop': (False, False),
+    'retract_stop': (True, False),
 }
 #: Table 5: (real, imag) of the dominant pair, 1/s, per mode.
 TABLE5: Final[dict[str, tuple[float, float]]] = {
-    'off': (-6.515, 91.832),
-    'fuzzy_pd': (-8.452, 93.855),
-    'pd': (-6.510, 91.850),
-    'pressure_feedback': (-20.485, 87.256),
+    'off': (-6.749, 96.467),
+    'fuzzy_pd': (-8.586, 100.572),
+    'pd': (-7.249, 97.020),
+    'pressure_feedback': (-17.790, 101.671),
 }
 
 OVERSHOOT_ABS_PCT: Final = 0.05  # percentage points: the report's resolution is 0.1
@@ -89,9 +89,8 @@ def test_fuzzy_targets_met_and_limits(comparison: Comparison) -> None:
     assert {name: (e['overshoot_met'], e['settling_met'])
             for name, e in fuzzy['events'].items()} == FUZZY_MET
     for mode in ('pd', 'fuzzy_pd', 'pressure_feedback'):
-        # Within 5 mm of no control: the PDs (2.0 mm); the load-pressure feedback misses it
-        # (13.1 mm, docs/tuning.md section 6).
-        assert met[mode]['final_position_met'] == (mode != 'pressure_feedback'), mode
+        # Within 5 mm of no control, every mode on the vented-CBV machine.
+        assert met[mode]['final_position_met'], mode
         assert met[mode]['valve_command_in_range'], mode
 
 
