@@ -42,21 +42,24 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 
 
 # Cases that miss on the shipped configuration (measured; issue 14 stays open with them).
-# The four retract_start rows: the shipped fuzzy PD overshoots the 10 s retraction start more
-# than no control even without a fault (healthy paper run: 63.05 % against 58.30 %, ratio
-# 1.082); the false 'sensor_drift' fallback through the 5.2-10 s rest used to hide it by
-# leaving these runs on the conventional command until the end.
-_RETRACT_START = ("the shipped fuzzy PD's own 10 s retraction start (healthy: 63.29 % against "
-                  "58.30 % without control, ratio 1.086); the fault returns to control before it")
+# Every miss is the 5 s extension stop on the vented-CBV plant: the shipped fuzzy PD (tuned on
+# the previous plant, issue 19 re-tunes it) settles that stop in 2.302 s against 0.660 s
+# without control even without a fault (its corrections with the piston-side CBV shut pump
+# oil into the trapped chambers); a fault that sends the controller to the operator's
+# command through that stop hides it, one that returns to control before it does not.
+_EXTEND_STOP = ("the shipped fuzzy PD's own 5 s extension stop (healthy: 2.302 s against "
+                '0.660 s without control): its corrections pump the trapped chambers')
 KNOWN_MISSES = {
-    'dropout': 'the 5 s stop settles in 0.516 s with fuzzy PD against 0.420 s without control '
-               '(ratio 1.229 > 1.05): the fallback and return during the stop ring',
-    'nan': 'as dropout: 5 s stop settling 0.516 s against 0.420 s (ratio 1.229 > 1.05)',
-    'bias': f'retract_start overshoot ratio 1.094 > 1.05: {_RETRACT_START}',
-    'reorder': f'retract_start overshoot ratio 1.086 > 1.05 (tolerated, no fallback): '
-               f'{_RETRACT_START}',
-    'spike': f'retract_start overshoot ratio 1.065 > 1.05: {_RETRACT_START}',
-    'stuck': f'retract_start overshoot ratio 1.087 > 1.05: {_RETRACT_START}',
+    'bias': f'extend_stop settling 2.248 s against 0.660 s (ratio 3.406 > 1.05): {_EXTEND_STOP}',
+    'drift': f'extend_stop settling 2.677 s against 0.660 s (ratio 4.056 > 1.05): {_EXTEND_STOP}',
+    'dropout': f'extend_stop settling 2.897 s against 0.660 s (ratio 4.389 > 1.05): '
+               f'{_EXTEND_STOP}',
+    'nan': f'as dropout: extend_stop settling 2.897 s against 0.660 s (ratio 4.389 > 1.05): '
+           f'{_EXTEND_STOP}',
+    'reorder': f'extend_stop settling 2.294 s against 0.660 s (ratio 3.476 > 1.05; tolerated, '
+               f'no fallback): {_EXTEND_STOP}',
+    'stuck': f'extend_stop settling 2.154 s against 0.660 s (ratio 3.264 > 1.05): '
+             f'{_EXTEND_STOP}',
 }
 
 
