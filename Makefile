@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
 PHONY_ROS := ros-venv test-ros
-.PHONY: venv $(PHONY_ROS) test lint typecheck pytest demo bench clean
+.PHONY: venv $(PHONY_ROS) test lint typecheck pytest demo bench results clean
 
 venv: $(STAMP)
 
@@ -100,6 +100,14 @@ demo: $(STAMP) $(ROS_STATUS)
 	    $(ROS_BIN)/boomstab demo --out $(OUT); \
 	else echo "WARNING: make demo on the DDS backend: no ROS 2 environment ($$(cat $(ROS_STATUS)))" >&2; \
 	    BOOMSTAB_MIDDLEWARE=dds $(BIN)/boomstab demo --out $(OUT); fi
+
+# Re-measure docs/results/ (every controller on the paper scenario, and the evaluation suite, in
+# process with the shipped files), then rewrite the docs' generated blocks from it (tests/docs
+# checks that every block agrees with its source).
+results: $(STAMP)
+	$(BIN)/boomstab compare --out docs/results/paper --no-plots
+	$(BIN)/boomstab compare --suite evaluation --out docs/results/evaluation --workers 2 --no-plots
+	$(BIN)/python -m boomstab_lab.docblocks --write README.md docs/*.md
 
 bench: $(STAMP)
 	for f in bench/bench_*.py; do $(BIN)/python $$f || exit 1; done

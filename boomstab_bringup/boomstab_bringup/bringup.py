@@ -49,10 +49,10 @@ from typing import Any
 
 from boomstab_bringup.standalone import standalone_main
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
+from boomstab_controller.core.params import CONTROLLER_MODES
 from boomstab_middleware.paramfile import ConfigError, shipped_config_path
 
 __all__ = [
-    'CONTROLLERS',
     'NAMESPACE',
     'BringupOptions',
     'BringupResult',
@@ -65,7 +65,6 @@ __all__ = [
 ]
 
 NAMESPACE = '/boom'
-CONTROLLERS = ('off', 'pd', 'fuzzy_pd', 'pressure_feedback')
 BACKENDS = ('dds', 'rclpy')
 RECORDER = 'recorder_node'
 PLANT = 'plant_node'
@@ -120,8 +119,8 @@ class BringupOptions:
     parameters: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.controller not in CONTROLLERS:
-            raise ValueError(f'controller: must be one of {", ".join(CONTROLLERS)}, '
+        if self.controller not in CONTROLLER_MODES:
+            raise ValueError(f'controller: must be one of {", ".join(CONTROLLER_MODES)}, '
                              f'got {self.controller!r}')
         if self.backend not in BACKENDS:
             raise ValueError(f'backend: must be one of {", ".join(BACKENDS)}, '
@@ -517,7 +516,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab bringup`` / ``ros2 run boomstab_bringup bringup``."""
     parser.add_argument('--scenario', type=Path, default=None,
                         help='scenario YAML (default: the paper profile, seed Figure 14)')
-    parser.add_argument('--controller', choices=CONTROLLERS, default='fuzzy_pd',
+    parser.add_argument('--controller', choices=CONTROLLER_MODES, default='fuzzy_pd',
                         help='controller mode (off: the valve gets the operator command)')
     parser.add_argument('--out', type=Path, default=Path('out/bringup'),
                         help='output folder: bag/, logs/, metrics.json (default out/bringup)')

@@ -57,7 +57,7 @@ from boomstab_middleware import (
     stamp_to_nanoseconds,
 )
 from boomstab_middleware.parameters import ParameterError
-from boomstab_middleware.timeutil import split_nanoseconds
+from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, split_nanoseconds
 from boomstab_middleware.typestore import get_typestore
 
 __all__ = ['NODE_NAME', 'Recorder', 'main', 'message_stamp_ns']
@@ -79,7 +79,7 @@ def _stamp_reader(typestore: Any, msgtype: str) -> Callable[[bytes], int] | None
 
     def read(cdr: bytes) -> int:
         sec, nanosec = _STAMP[cdr[1]].unpack_from(cdr, 4)
-        return int(sec) * 1_000_000_000 + int(nanosec)
+        return int(sec) * NANOSECONDS_PER_SECOND + int(nanosec)
 
     return read
 

@@ -37,6 +37,11 @@ from boomstab_bringup.recording import BagRecorder, qos_profile
 from boomstab_bringup.recording.bagread import BagContents, BagReadError, read_bag
 from boomstab_bringup.standalone import standalone_main
 from boomstab_middleware.paramfile import ConfigError, read_yaml
+from boomstab_middleware.timeutil import (
+    header_stamp_nanoseconds,
+    nanoseconds_to_seconds,
+    split_nanoseconds,
+)
 from boomstab_middleware.typestore import get_typestore
 
 __all__ = [
@@ -200,14 +205,6 @@ def _field(msg: Any, path: str) -> float:
     return float(value)
 
 
-def _stamp_ns(msg: Any, fallback: int) -> int:
-    header = getattr(msg, 'header', None)
-    stamp = getattr(header, 'stamp', None)
-    if stamp is None:
-        return fallback
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 def _register_estimate(typestore: Any) -> None:
     """Add boomstab_msgs/msg/Estimate and its dependencies to a bag's typestore."""
     ours = get_typestore()
@@ -268,8 +265,8 @@ def _prepare_out(out_dir: Path) -> Path:
 
 def _estimate_message(typestore: Any, estimate: Any, t_ns: int) -> Any:
     types = typestore.types
-    stamp = types['builtin_interfaces/msg/Time'](sec=t_ns // 1_000_000_000,
-                                                 nanosec=t_ns % 1_000_000_000)
+    sec, nanosec = split_nanoseconds(t_ns)
+    stamp = types['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
     return types[ESTIMATE_TYPE](
         header=types['std_msgs/msg/Header'](stamp=stamp, frame_id=''),
         mode=int(estimate.mode), p_chamber_piston=float(estimate.p_chamber_piston),
@@ -330,7 +327,8 @@ class _Replayer:
             u_valve = self.operator_before
         if p_we is None or p_wr is None or u_operator is None:
             return None
-        estimate = self.estimator.update(t_ns / 1_000_000_000, p_we, p_wr, u_operator, u_valve)
+        estimate = self.estimator.update(nanoseconds_to_seconds(t_ns), p_we, p_wr, u_operator,
+                                         u_valve)
         row = {name: float(getattr(estimate, name)) for name in COMPARED}
         self.replayed[t_ns] = row
         if all(name in self.latest for name in TRUTH):
@@ -437,7 +435,7 @@ def replay_bag(
             try:
                 msg = typestore.deserialize_cdr(raw, conn.msgtype)
                 if conn.topic == recorded_topic and conn.msgtype == ESTIMATE_TYPE:
-                    replayer.recorded[_stamp_ns(msg, t_ns)] = {
+                    replayer.recorded[header_stamp_nanoseconds(msg, t_ns)] = {
                         n: float(getattr(msg, n)) for n in COMPARED}
                 if name is None:
                     continue

@@ -69,11 +69,11 @@ from boomstab_middleware.nodekit import (
     serve_in_stages,
     warn_counted,
 )
-from boomstab_middleware.timeutil import nanoseconds_to_seconds
+from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, nanoseconds_to_seconds
 
 __all__ = ['ControllerNode', 'ControllerNodeOptions', 'main']
 
-_NS_PER_S = 1_000_000_000  # [ns/s] definition
+_NS_PER_S = NANOSECONDS_PER_SECOND
 
 
 @dataclass(frozen=True, kw_only=True)

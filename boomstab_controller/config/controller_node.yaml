@@ -1,29 +1,23 @@
 # Parameters of boomstab_controller's controller_node (ControllerParams in core/params.py).
-# Gains act on the estimator's physical high-passed x_error (m) and dx_error (m/s): kp in 1/m, kd in s/m.
-# Written by `boomstab tune` (boomstab_lab/boomstab_lab/search.py, docs/tuning.md):
-#   2026-12-17 01:24 UTC: boomstab tune --mode fuzzy_pd --budget-s 120 --refine-only --start /tmp/ctl_runs/start_shipped.json on the training suite (paper, train_paper_light_noisy, train_three_quarter_heavy)
-#   plant parameters: shipped plant_node.yaml
-#   fuzzy_pd: 12 candidates, 419 s, best cost 152.11
-#   pd and pressure_feedback: not re-searched; from the earlier run
-#   2026-12-16 22:56 UTC: boomstab tune --mode all --budget-s 300 --refine-only on the training suite
-#   (on the first usable plant, estimator before its re-commissioning): pd 9 candidates, 396 s,
-#   best cost 159.93; pressure_feedback 5 candidates, 323 s, best cost 287.92
-# Key /**/controller_node: any namespace (rcl reads a bare key as the root one).
+# Gains act on the estimator's physical high-passed x_error (m) and dx_error (m/s): kp in 1/m,
+# kd in s/m. The gains are `boomstab tune`'s on the training suite; how they were found, their
+# costs and their results: docs/tuning.md. Key /**/controller_node: any namespace (rcl reads a
+# bare key as the root one).
 /**/controller_node:
   ros__parameters:
-    mode: fuzzy_pd  # - ; off | pd | fuzzy_pd | pressure_feedback. Source: seed Section 5 (fuzzy gain-scheduled PD)
-    kp_min: -43.75  # 1/m ; Kp at K'p = 0. Source: boomstab tune --mode fuzzy_pd (training-suite cost 152.11; paper case vs off at 2/5/10/12 s: overshoot 21/61/-9/2 %, settling 28/45/-4/9 %)
-    kp_max: -125.0  # 1/m ; Kp at K'p = 1. Source: boomstab tune --mode fuzzy_pd (training-suite cost 152.11; paper case vs off at 2/5/10/12 s: overshoot 21/61/-9/2 %, settling 28/45/-4/9 %)
-    kd_min: 0.0  # s/m ; Kd at K'd = 0. Source: boomstab tune --mode fuzzy_pd (training-suite cost 152.11; paper case vs off at 2/5/10/12 s: overshoot 21/61/-9/2 %, settling 28/45/-4/9 %)
-    kd_max: -1.0  # s/m ; Kd at K'd = 1. Source: boomstab tune --mode fuzzy_pd (training-suite cost 152.11; paper case vs off at 2/5/10/12 s: overshoot 21/61/-9/2 %, settling 28/45/-4/9 %)
-    x_error_norm_scale: 1.0  # - ; scheduler input x_error_norm x this, clipped. Source: boomstab tune --mode fuzzy_pd (training-suite cost 152.11; paper case vs off at 2/5/10/12 s: overshoot 21/61/-9/2 %, settling 28/45/-4/9 %)
-    dx_error_norm_scale: 1.0  # - ; scheduler input dx_error_norm x this, clipped. Source: boomstab tune --mode fuzzy_pd (training-suite cost 152.11; paper case vs off at 2/5/10/12 s: overshoot 21/61/-9/2 %, settling 28/45/-4/9 %)
-    kp_fixed: -100.0  # 1/m ; mode pd. Source: boomstab tune --mode pd (training-suite cost 159.93; paper case vs off at 2/5/10/12 s: overshoot 13/25/-0/-0 %, settling 16/-113/-2/13 %)
-    kd_fixed: 0.0  # s/m ; mode pd. Source: boomstab tune --mode pd (training-suite cost 159.93; paper case vs off at 2/5/10/12 s: overshoot 13/25/-0/-0 %, settling 16/-113/-2/13 %)
-    pressure_feedback_gain: -3e-07  # 1/Pa ; mode pressure_feedback, valve fraction per Pa of high-passed load pressure. Source: boomstab tune --mode pressure_feedback (training-suite cost 287.92; paper case vs off at 2/5/10/12 s: overshoot 66/17/7/91 %, settling 42/-170/-9/-743 %)
-    pressure_feedback_corner_rad_s: 70.0  # rad/s ; its high-pass corner. Source: boomstab tune --mode pressure_feedback (training-suite cost 287.92; paper case vs off at 2/5/10/12 s: overshoot 66/17/7/91 %, settling 42/-170/-9/-743 %)
+    mode: fuzzy_pd  # - ; off | pd | fuzzy_pd | pressure_feedback. Source: seed Section 5
+    kp_min: -43.75  # 1/m ; Kp at K'p = 0. Source: boomstab tune (docs/tuning.md)
+    kp_max: -125.0  # 1/m ; Kp at K'p = 1. Source: boomstab tune (docs/tuning.md)
+    kd_min: 0.0  # s/m ; Kd at K'd = 0. Source: boomstab tune (docs/tuning.md)
+    kd_max: -1.0  # s/m ; Kd at K'd = 1. Source: boomstab tune (docs/tuning.md)
+    x_error_norm_scale: 1.0  # - ; scheduler input x_error_norm x this, clipped. Source: boomstab tune (docs/tuning.md)
+    dx_error_norm_scale: 1.0  # - ; scheduler input dx_error_norm x this, clipped. Source: boomstab tune (docs/tuning.md)
+    kp_fixed: -100.0  # 1/m ; mode pd. Source: boomstab tune (docs/tuning.md)
+    kd_fixed: 0.0  # s/m ; mode pd. Source: boomstab tune (docs/tuning.md)
+    pressure_feedback_gain: -3e-07  # 1/Pa ; mode pressure_feedback, valve fraction per Pa of high-passed load pressure. Source: boomstab tune (docs/tuning.md)
+    pressure_feedback_corner_rad_s: 70.0  # rad/s ; its high-pass corner. Source: boomstab tune (docs/tuning.md)
     load_pressure_area_ratio: 0.75  # - ; A2/A1. Source: seed Table 2, bore 50 mm, rod 25 mm: (50^2 - 25^2) / 50^2
-    command_headroom: 1.0  # - ; operator mapping: operator 100 % -> this fraction of the plant file's valve, in every mode (off too). Source: not searched; docs/tuning.md section 1 (measured need)
-    correction_limit: 1.0  # - ; max |correction| as valve fraction, every mode. Source: not searched (1 = only the valve's range limits it)
-    correction_lowpass_rad_s: 300.0  # rad/s ; first-order low-pass on the correction, every mode (0 = none). Source: not searched; docs/tuning.md section 1 (transducer noise)
-    stale_timeout_s: 0.005  # s ; inputs older/newer than this fall back. Source: reasoning: 5 control periods of 1 ms (not searched)
+    command_headroom: 1.0  # - ; operator 100 % -> this fraction of the plant file's valve, every mode. Source: not searched (docs/tuning.md section 1)
+    correction_limit: 1.0  # - ; max |correction| as valve fraction, every mode. Source: not searched (1: only the valve's range limits it)
+    correction_lowpass_rad_s: 300.0  # rad/s ; first-order low-pass on the correction, every mode (0 = none). Source: not searched (docs/tuning.md section 1)
+    stale_timeout_s: 0.005  # s ; inputs older or newer than this fall back. Source: 5 control periods of 1 ms (not searched)

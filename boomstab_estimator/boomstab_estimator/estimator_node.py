@@ -47,12 +47,12 @@ from boomstab_middleware.nodekit import (
     serve_in_stages,
     warn_counted,
 )
-from boomstab_middleware.timeutil import nanoseconds_to_seconds
+from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, nanoseconds_to_seconds
 
 __all__ = ['NODE_NAME', 'EstimatorNode', 'EstimatorNodeOptions', 'main']
 
 NODE_NAME = 'estimator_node'
-_NS_PER_S = 1_000_000_000  # [ns/s] definition
+_NS_PER_S = NANOSECONDS_PER_SECOND
 _PRESSURE_QOS = {'reliable': DEFAULT_QOS, 'sensor_data': SENSOR_DATA_QOS}
 
 

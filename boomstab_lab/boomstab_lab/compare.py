@@ -28,13 +28,11 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
 
+from boomstab_controller.core.params import CONTROLLER_MODES, CORRECTING_MODES
 from boomstab_lab.experiments import Knobs, LoopSetup, run_knobs, run_summary
 from boomstab_lab.objective import (
-    EVENT_NAMES,
     FINAL_SHIFT_LIMIT_M,
     NEVER_WORSE_PCT,
-    PAPER_CONTROLLED,
-    PAPER_NO_CONTROL,
     PAPER_REDUCTIONS,
     final_shift_m,
     never_worse_violations,
@@ -42,6 +40,7 @@ from boomstab_lab.objective import (
     scored_events,
 )
 from boomstab_lab.poles import ClosedLoopPoles
+from boomstab_sim.core.paper import EVENT_NAMES, EVENT_TITLES, PAPER_NO_CONTROL, PAPER_PROPOSED
 from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import Scenario
 
@@ -60,14 +59,11 @@ __all__ = [
     'targets',
 ]
 
-MODES: Final = ('off', 'pd', 'fuzzy_pd', 'pressure_feedback')
-CONTROLLED: Final = ('fuzzy_pd', 'pd', 'pressure_feedback')
+MODES: Final = CONTROLLER_MODES
+#: The correcting modes, the proposed controller first (tables and suites list it first).
+CONTROLLED: Final = ('fuzzy_pd', *(m for m in CORRECTING_MODES if m != 'fuzzy_pd'))
 LABELS: Final = {'off': 'no control (off)', 'pd': 'fixed-gain PD', 'fuzzy_pd': 'fuzzy PD',
                  'pressure_feedback': 'load-pressure feedback'}
-_EVENT_TITLES: Final = {'extend_start': 'Beginning of extension',
-                        'extend_stop': 'Stopping after extension',
-                        'retract_start': 'Beginning of retraction',
-                        'retract_stop': 'Stopping after retraction'}
 _BAR: Final = 1e5  # Pa per bar (plots and report only)
 #: Reductions enter the suite's means clipped at -200 % (as in the search's cost): a run that
 #: does not settle where off settles in 20 ms would otherwise outweigh every other event.
@@ -161,14 +157,14 @@ def _mark(ok: bool) -> str:
 def table6_markdown(comparison: Comparison) -> str:
     """Table 6's layout: per event our rows beside the paper's two."""
     paper_off = {name: (os_, ts) for name, os_, ts in PAPER_NO_CONTROL}
-    paper_on = {name: (os_, ts) for name, os_, ts in PAPER_CONTROLLED}
+    paper_on = {name: (os_, ts) for name, os_, ts in PAPER_PROPOSED}
     events = {mode: _first_events(s) for mode, s in comparison.summaries.items()}
     lines = ['| Condition | Control method | P1 overshoot (%) | Settling time (s) | '
              'Paper overshoot (%) | Paper settling (s) |',
              '|---|---|---|---|---|---|']
     for name in EVENT_NAMES:
         t_s = events['off'].get(name, {}).get('t_s', math.nan)
-        title = f'{_EVENT_TITLES[name]} ({t_s:g} s)'
+        title = f'{EVENT_TITLES[name]} ({t_s:g} s)'
         for index, mode in enumerate(m for m in MODES if m in events):
             event = events[mode].get(name)
             ours = ((f'{event["overshoot_pct"]:.1f}', f'{event["settling_time_s"]:.3f}')
@@ -194,7 +190,7 @@ def reductions_markdown(met: Mapping[str, Any]) -> str:
                 event = met[mode]['events'][name]
                 cells.append(f'{event[f"{metric}_reduction_pct"]:.1f} % '
                              f'({_mark(event[f"{metric}_met"])})')
-            lines.append(f'| {_EVENT_TITLES[name]} | {title} | {target:.1f} % | '
+            lines.append(f'| {EVENT_TITLES[name]} | {title} | {target:.1f} % | '
                          + ' | '.join(cells) + ' |')
     return '\n'.join(lines)
 
@@ -256,7 +252,7 @@ def render_report(comparison: Comparison, met: Mapping[str, Any], *,
                      + ('met' if not worse else '**WORSE**: ' + '; '.join(worse)))
     fz = met.get('fuzzy_pd')
     if fz is not None:
-        missed = [f'{_EVENT_TITLES[n]}: {q}' for n, e in fz['events'].items()
+        missed = [f'{EVENT_TITLES[n]}: {q}' for n, e in fz['events'].items()
                   for q, ok in (('overshoot', e['overshoot_met']),
                                 ('settling', e['settling_met'])) if not ok]
         if not fz['final_position_met']:

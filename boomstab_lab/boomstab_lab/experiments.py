@@ -21,16 +21,17 @@ from typing import Any, Final
 import numpy as np
 
 from boomstab_controller.core import Controller, ControllerParams, load_controller_params
+from boomstab_controller.core.params import CONTROLLER_MODES
 from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
 from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_lab.objective import (
-    EVENT_NAMES,
     PAPER_REDUCTIONS,
     case_cost,
     final_shift_m,
     never_worse_violations,
     reductions,
 )
+from boomstab_sim.core.paper import EVENT_NAMES
 from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.run_record import RunRecord, summary_metrics
 from boomstab_sim.core.scenario import Scenario, load_scenario, paper_scenario_path, scenario_dir
@@ -122,8 +123,8 @@ class Knobs:
     correction_lowpass_rad_s: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.mode not in ('off', 'pd', 'fuzzy_pd', 'pressure_feedback'):
-            raise ValueError(f'mode: must be off, pd, fuzzy_pd or pressure_feedback, got '
+        if self.mode not in CONTROLLER_MODES:
+            raise ValueError(f'mode: must be one of {", ".join(CONTROLLER_MODES)}, got '
                              f'{self.mode!r}')
         if not 0.0 < self.command_headroom <= 1.0:
             raise ValueError(f'command_headroom: must be in (0, 1], got {self.command_headroom}')

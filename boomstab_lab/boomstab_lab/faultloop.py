@@ -30,6 +30,7 @@ import numpy as np
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
 from boomstab_estimator.core import Estimator, EstimatorParams
+from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND
 from boomstab_sim.core.faults import MessageFaults, SensorFaults, kill_steps
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.plant import Plant, PlantSample
@@ -38,7 +39,7 @@ from boomstab_sim.core.scenario import Scenario, control_times, load_scenario
 
 __all__ = ['FaultRun', 'fault_case_metrics', 'run_faulty_chain', 'shipped_cores']
 
-_NS_PER_S = 1_000_000_000  # [ns/s] definition
+_NS_PER_S = NANOSECONDS_PER_SECOND
 _SAMPLE_FIELDS = ('p_work_extend', 'p_work_retract', 'p_work_extend_true', 'p_work_retract_true',
                   'p_chamber_piston', 'p_chamber_rod', 'position', 'velocity', 'spool_position',
                   'p_pump')

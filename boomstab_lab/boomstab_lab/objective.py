@@ -16,12 +16,11 @@ from typing import Any, Final
 
 import numpy as np
 
+from boomstab_sim.core.paper import EVENT_NAMES, PAPER_NO_CONTROL, PAPER_PROPOSED
+
 __all__ = [
-    'EVENT_NAMES',
     'FINAL_SHIFT_LIMIT_M',
     'NEVER_WORSE_PCT',
-    'PAPER_CONTROLLED',
-    'PAPER_NO_CONTROL',
     'PAPER_REDUCTIONS',
     'ScoredEvent',
     'case_cost',
@@ -35,15 +34,6 @@ __all__ = [
     'suite_cost',
 ]
 
-#: The four command events of the paper scenario (Figure 14), in order.
-EVENT_NAMES: Final = ('extend_start', 'extend_stop', 'retract_start', 'retract_stop')
-
-#: Seed Table 6, no-control rows: (event, P1 overshoot %, settling time s).
-PAPER_NO_CONTROL: Final = (('extend_start', 54.5, 0.34), ('extend_stop', 35.8, 0.73),
-                           ('retract_start', 72.0, 0.66), ('retract_stop', 34.0, 0.68))
-#: Seed Table 6, proposed-control rows.
-PAPER_CONTROLLED: Final = (('extend_start', 45.0, 0.23), ('extend_stop', 25.0, 0.51),
-                           ('retract_start', 59.0, 0.46), ('retract_stop', 18.0, 0.49))
 
 
 def relative_reduction(before: float, after: float) -> float:
@@ -57,7 +47,7 @@ def relative_reduction(before: float, after: float) -> float:
 #: (17.4/30.2/18.1/47.1 % and 32.4/30.1/30.3/27.9 %): the targets, never loosened.
 PAPER_REDUCTIONS: Final = {
     name: (relative_reduction(os_off, os_on), relative_reduction(ts_off, ts_on))
-    for (name, os_off, ts_off), (_, os_on, ts_on) in zip(PAPER_NO_CONTROL, PAPER_CONTROLLED,
+    for (name, os_off, ts_off), (_, os_on, ts_on) in zip(PAPER_NO_CONTROL, PAPER_PROPOSED,
                                                          strict=True)}
 
 #: Largest allowed |final position (controlled) - final position (off)|, m (issue 4).

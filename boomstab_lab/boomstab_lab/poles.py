@@ -47,17 +47,17 @@ import numpy as np
 import numpy.typing as npt
 
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
+from boomstab_controller.core.params import CORRECTING_MODES
 from boomstab_estimator.core import Estimator
 from boomstab_lab.experiments import LoopSetup, controller_params_for, estimator_params_for
 from boomstab_sim.core import model as m
-from boomstab_sim.core.calibration import OPERATING_POINT_S, PAPER_POLE
+from boomstab_sim.core.calibration import OPERATING_POINT_S
+from boomstab_sim.core.paper import PAPER_TABLE5
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.plant import Plant
 from boomstab_sim.core.scenario import Scenario
 
 __all__ = [
-    'PAPER_POLE_WITHOUT_CONTROL',
-    'PAPER_POLE_WITH_CONTROL',
     'ClosedLoopPoles',
     'closed_loop_poles',
     'pole_table_text',
@@ -67,8 +67,6 @@ __all__ = [
 Array = npt.NDArray[np.float64]
 
 #: Seed Table 5: dominant pair without control (-5.36 +- 100i) and with control (-5.51 +- 101i).
-PAPER_POLE_WITHOUT_CONTROL: Final = PAPER_POLE
-PAPER_POLE_WITH_CONTROL: Final = (-5.51, 101.0)
 
 _REL_STEP: Final = 1e-7  # relative finite-difference step (reasoning: states span 1e-6..1e7)
 _U_STEP: Final = 1e-6  # step of the operator command (fraction of full scale)
@@ -345,8 +343,12 @@ def closed_loop_poles(
                            poles=poles, held_states=tuple(m.STATE_NAMES[j] for j in held))
 
 
-def table5_poles(setup: LoopSetup, *, modes: tuple[str, ...] = (
-        'off', 'fuzzy_pd', 'pd', 'pressure_feedback')
+#: Table 5's columns: no control, the proposed controller, then the baselines.
+_TABLE5_MODES: Final = ('off', 'fuzzy_pd',
+                        *(mode for mode in CORRECTING_MODES if mode != 'fuzzy_pd'))
+
+
+def table5_poles(setup: LoopSetup, *, modes: tuple[str, ...] = _TABLE5_MODES
                  ) -> dict[str, ClosedLoopPoles]:
     """Table 5 of the shipped parameter files: the loop's dominant pair per controller mode.
 
@@ -379,7 +381,7 @@ def pole_table_text(without: ClosedLoopPoles, with_control: ClosedLoopPoles) -> 
              row('model, without control (off)', without.real, without.imag),
              row(f'model, with control ({with_control.mode})', with_control.real,
                  with_control.imag),
-             row('paper, without control', *PAPER_POLE_WITHOUT_CONTROL),
-             row('paper, with control', *PAPER_POLE_WITH_CONTROL),
+             row('paper, without control', *PAPER_TABLE5['no_control']),
+             row('paper, with control', *PAPER_TABLE5['proposed']),
              f'frozen gains: kp {with_control.kp:.4g} 1/m, kd {with_control.kd:.4g} s/m']
     return '\n'.join(lines)

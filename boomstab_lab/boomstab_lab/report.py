@@ -20,28 +20,10 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 
 from boomstab_bringup.recording.loopbag import LoopBag, read_loop_bag
+from boomstab_sim.core.paper import EVENT_TITLES, PAPER_NO_CONTROL, PAPER_PROPOSED
 
-__all__ = ['PAPER_NO_CONTROL', 'PAPER_PROPOSED', 'ReportRun', 'bag_size', 'write_report']
+__all__ = ['ReportRun', 'bag_size', 'write_report']
 
-# Seed Table 6 (Jose et al. 2025): (event, P1 overshoot %, settling time s).
-PAPER_NO_CONTROL = (
-    ('extend_start', 54.5, 0.34),
-    ('extend_stop', 35.8, 0.73),
-    ('retract_start', 72.0, 0.66),
-    ('retract_stop', 34.0, 0.68),
-)
-PAPER_PROPOSED = (
-    ('extend_start', 45.0, 0.23),
-    ('extend_stop', 25.0, 0.51),
-    ('retract_start', 59.0, 0.46),
-    ('retract_stop', 18.0, 0.49),
-)
-EVENT_LABELS = {  # Table 6's conditions (at 2, 5, 10 and 12 s in the paper scenario)
-    'extend_start': 'Beginning of extension',
-    'extend_stop': 'Stopping after extension',
-    'retract_start': 'Beginning of retraction',
-    'retract_stop': 'Stopping after retraction',
-}
 _BAR = 1e5  # Pa per bar (plots and tables only)
 _COLORS = {'off': 'tab:blue', 'fuzzy_pd': 'tab:red', 'pd': 'tab:green'}  # Figure 15's colours
 
@@ -110,7 +92,7 @@ def table6(no_control: dict[str, Any], controlled: dict[str, Any]) -> list[str]:
         off, on = ours_off.get(name, {}), ours_on.get(name, {})
         at = off.get('t_s', on.get('t_s'))
         when = f' ({at:g} s)' if isinstance(at, (int, float)) else ''
-        lines.append(f'| {EVENT_LABELS[name]}{when} | No control | '
+        lines.append(f'| {EVENT_TITLES[name]}{when} | No control | '
                      f'{_number(off.get("overshoot_pct"), ".1f")} | {paper_os_off:.1f} | '
                      f'{_number(off.get("settling_time_s"), ".2f")} | {paper_st_off:.2f} |')
         lines.append(f'| | Fuzzy PD | {_number(on.get("overshoot_pct"), ".1f")} | '
@@ -203,9 +185,12 @@ def write_report(out_dir: str | Path, runs: Sequence[ReportRun], *,
               f'{off.get("bringup", {}).get("mode", "lockstep")}, recorded into rosbag2 MCAP '
               'bags; the numbers below are computed from the bags.', '']
     lines += ['## Table 6: pressure overshoot and settling time', '',
-              'P1 = piston-side chamber pressure (truth topic), overshoot = max |P1 - P_final| '
-              '/ P_final after each command change, settling = last exit from a +-5 % band '
-              '(boomstab_sim.core.metrics). Paper: Jose et al. 2025, Table 6.', '']
+              'P1 = piston-side chamber pressure (truth topic). Overshoot = the largest '
+              'excursion of P1 beyond its final value on the far side from where it started, '
+              'over the final value (a monotonic rise scores 0; at a stop, where the level '
+              'changes by less than 5 %, the ring both ways); settling = last exit from a +-5 % '
+              'band around the final value (boomstab_sim.core.metrics). Paper: Jose et al. '
+              '2025, Table 6.', '']
     lines += table6(off, on)
     lines += ['']
     lines += ['## Estimator accuracy (offline replay of each bag)', '',

@@ -28,7 +28,7 @@ from boomstab_lab.experiments import (
     off_key,
     off_point,
 )
-from boomstab_lab.objective import EVENT_NAMES
+from boomstab_sim.core.paper import EVENT_NAMES
 
 __all__ = [
     'Dimension',

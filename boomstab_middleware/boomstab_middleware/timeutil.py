@@ -15,6 +15,7 @@ from typing import Any, Protocol
 __all__ = [
     'NANOSECONDS_PER_SECOND',
     'StampLike',
+    'header_stamp_nanoseconds',
     'nanoseconds_to_seconds',
     'seconds_to_nanoseconds',
     'set_stamp',
@@ -65,6 +66,12 @@ def split_nanoseconds(nanoseconds: int) -> tuple[int, int]:
 def stamp_to_nanoseconds(stamp: StampLike | Any) -> int:
     """builtin_interfaces/Time to integer nanoseconds."""
     return int(stamp.sec) * NANOSECONDS_PER_SECOND + int(stamp.nanosec)
+
+
+def header_stamp_nanoseconds(msg: Any, fallback: int) -> int:
+    """A message's ``header.stamp`` in integer nanoseconds, or ``fallback`` if it has none."""
+    stamp = getattr(getattr(msg, 'header', None), 'stamp', None)
+    return fallback if stamp is None else stamp_to_nanoseconds(stamp)
 
 
 def stamp_to_seconds(stamp: StampLike | Any) -> float:

@@ -15,7 +15,7 @@ float64 p_chamber_rod      # [Pa] absolute, estimated rod-side chamber pressure
 float64 x_hat              # [m] estimated cylinder stroke position
 float64 v_hat              # [m/s] estimated cylinder velocity, positive extends
 float64 x_ideal            # [m] stroke position an ideal rigid boom would have
-float64 x_error            # [m] high-passed position error x_hat - x_ideal
+float64 x_error            # [m] high-passed position error x_ideal - x_hat (seed Eq. 37)
 float64 dx_error           # [m/s] time derivative of x_error
 float64 x_error_norm       # [1] x_error normalised to [-1, 1] for the fuzzy scheduler
 float64 dx_error_norm      # [1] dx_error normalised to [-1, 1] for the fuzzy scheduler

@@ -54,7 +54,7 @@ from boomstab_middleware.nodekit import (
     wait_for_matches,
     warn_counted,
 )
-from boomstab_middleware.timeutil import nanoseconds_to_seconds
+from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, nanoseconds_to_seconds
 from boomstab_sim.conversions import (
     boom_state_message,
     clock_message,
@@ -70,7 +70,7 @@ from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 __all__ = ['PlantNode', 'PlantNodeOptions', 'main']
 
-_NS_PER_S = 1_000_000_000  # [ns/s] definition
+_NS_PER_S = NANOSECONDS_PER_SECOND
 CLOSED_CENTRE = 0.0  # valve command, spool centred: the counterbalance valves hold the load
 INTRUSION_STATUS = 3  # exit status after another writer than the controller was on valve/command
 

@@ -14,7 +14,8 @@ from boomstab_bringup import cli
 from boomstab_bringup.recording.loopbag import write_run_bag
 from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_lab.commands.sim import build_controller
-from boomstab_lab.report import PAPER_NO_CONTROL, PAPER_PROPOSED, ReportRun, write_report
+from boomstab_lab.report import ReportRun, write_report
+from boomstab_sim.core.paper import PAPER_NO_CONTROL, PAPER_PROPOSED
 from boomstab_sim.core.params import load_plant_params
 from boomstab_sim.core.run_record import summary_metrics, write_metrics
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path

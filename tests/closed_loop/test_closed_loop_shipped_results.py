@@ -15,8 +15,8 @@ import pytest
 
 from boomstab_lab.compare import Comparison, run_comparison, targets
 from boomstab_lab.experiments import LoopSetup
-from boomstab_lab.objective import EVENT_NAMES
 from boomstab_lab.poles import table5_poles
+from boomstab_sim.core.paper import EVENT_NAMES
 
 #: (overshoot %, settling s) per mode and event: ``boomstab compare`` on the shipped files.
 TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {

@@ -14,9 +14,12 @@ from boomstab_estimator.core import Estimate, Estimator, EstimatorMode, Estimato
 
 # No spool lag and no hose volumes: then a chosen position and chamber pressure history gives
 # the valve flow and work-port pressure in closed form (Eqs. 20, 32).
+# The seed's circuit: a leak-tight spool and counterbalance valves whose force balance has no
+# port term (Eq. 5), so the synthetic inputs satisfy the seed's equations exactly.
+SEED_CIRCUIT = {'valve_centre_leakage_m3_s_pa': 0.0, 'cbv_port_referenced': False}
 STATIC = EstimatorParams(spool_wn_rad_s=0.0, spool_full_stroke_time_s=0.0,
                          line_volume_extend_m3=0.0, line_volume_retract_m3=0.0,
-                         valve_max_flow_m3s=2.5e-4, check_open_timeout_s=0.0)
+                         valve_max_flow_m3s=2.5e-4, check_open_timeout_s=0.0, **SEED_CIRCUIT)
 # (check_open_timeout_s=0: the synthetic motions are under way from the first sample, so there
 # is no hose to fill before the one-way valve opens.)
 DT = 1e-3
@@ -47,7 +50,6 @@ def synthetic_motion(params, *, direction, duration=1.5, amplitude=2e-4, w=100.0
 
 
 @pytest.mark.parametrize('direction', [1, -1])
-@pytest.mark.xfail(strict=True, reason="the defaults now carry the shipped plant's spool centre leakage; this test's synthetic inputs assume a leak-tight spool (fix: pass valve_centre_leakage_m3_s_pa=0)")  # noqa: E501
 def test_position_and_fed_pressure_recovered_from_consistent_inputs(direction):
     params = dataclasses.replace(STATIC, initial_position_m=0.15)
     t, x, p, p_port, u = synthetic_motion(params, direction=direction)
@@ -77,7 +79,6 @@ def test_position_and_fed_pressure_recovered_from_consistent_inputs(direction):
     assert abs(np.mean(v_hat[tail]) - direction * 0.05) < 2e-3
 
 
-@pytest.mark.xfail(strict=True, reason="defaults now carry centre leakage and port-referenced CBVs of the shipped plant; the synthetic inputs assume the seed's leak-tight, gauge-referenced circuit")  # noqa: E501
 def test_return_side_builds_up_when_motion_compresses_a_sealed_chamber():
     # Extension with the rod-side counterbalance never piloted open: P2 must rise as A2 dx.
     params = dataclasses.replace(STATIC, cbv_rod_crack_pa=380e5, initial_position_m=0.1)
@@ -181,12 +182,11 @@ def test_constant_pressure_and_zero_command_leave_x_error_at_zero(p_we, p_wr, st
         assert out.x_hat == EstimatorParams().initial_position_m
 
 
-@pytest.mark.xfail(strict=True, reason="defaults now carry centre leakage and port-referenced CBVs of the shipped plant; the synthetic inputs assume the seed's circuit")  # noqa: E501
 def test_fed_chamber_stays_sealed_until_the_port_reaches_it():
     # Start of an extension from rest: the hose fills from tank pressure; until P_we reaches
     # the sealed P1 the one-way valve is shut, the chamber keeps its pressure and the flow only
     # compresses the hose, so the piston does not move (Eq. 20 would put P1 at the low P_we).
-    params = dataclasses.replace(EstimatorParams(), spool_wn_rad_s=0.0,
+    params = dataclasses.replace(EstimatorParams(**SEED_CIRCUIT), spool_wn_rad_s=0.0,
                                  spool_full_stroke_time_s=0.0, initial_position_m=0.1)
     est = Estimator(params)
     est.update(0.0, 1e5, 3e5, 0.0, 0.0)

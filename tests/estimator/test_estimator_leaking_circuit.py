@@ -105,9 +105,13 @@ def test_vented_ports_after_a_stop_leave_the_held_rod_chamber_and_the_position_a
     assert estimates_eq25[800].x_hat - estimates_eq25[-1].x_hat > 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason='EstimatorParams() defaults now carry the shipped centre leakage, which moves the port-read P2 by ~2 bar over the test; the test assumes no leakage')  # noqa: E501
 def test_valve_block_source_follows_the_open_port_and_holds_once_shut():
-    params = EstimatorParams(stop_after_extension_rod_source='valve_block',
+    # Eq. 25's circuit: a leak-tight spool and no resistance between the rod chamber and its
+    # port (P2 = P_wr while the valve block is open; with R2 + R_trans the chamber relaxes to
+    # the port through them after the stop), so P2 is the port exactly, then held.
+    params = EstimatorParams(valve_centre_leakage_m3_s_pa=0.0, r2_pa_s_m3=0.0,
+                             r_trans_retract_pa_s_m3=0.0,
+                             stop_after_extension_rod_source='valve_block',
                              cbv_rod_crack_pa=60e5, cbv_rod_span_pa=40e5,
                              initial_p_chamber_rod_abs_pa=ATM + 45e5,
                              initial_p_chamber_piston_abs_pa=ATM + 75e5)

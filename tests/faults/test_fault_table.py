@@ -43,8 +43,8 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 
 # Cases that miss on the shipped configuration (measured; issue 14 stays open with them).
 # The four retract_start rows: the shipped fuzzy PD overshoots the 10 s retraction start more
-# than no control even without a fault (healthy paper run: 63.05 % against 58.30 %, ratio
-# 1.082); the false 'sensor_drift' fallback through the 5.2-10 s rest used to hide it by
+# than no control even without a fault (healthy paper run: 63.29 % against 58.30 %, ratio
+# 1.086); the false 'sensor_drift' fallback through the 5.2-10 s rest used to hide it by
 # leaving these runs on the conventional command until the end.
 _RETRACT_START = ("the shipped fuzzy PD's own 10 s retraction start (healthy: 63.29 % against "
                   "58.30 % without control, ratio 1.086); the fault returns to control before it")

@@ -40,6 +40,7 @@ from boomstab_estimator.core.identify import (
 from boomstab_estimator.core.param_text import rewrite_parameters
 from boomstab_estimator.core.params import load_estimator_params
 from boomstab_middleware.paramfile import ConfigError
+from boomstab_middleware.timeutil import header_stamp_nanoseconds
 
 NAME = 'identify'
 HELP = ('fit the estimator constants to commissioning bags (work-port pressures, commands, '
@@ -64,13 +65,6 @@ _SI_UNITS = {'valve_max_flow_m3s': 'm^3/s', 'r_trans_extend_pa_s_m3': 'Pa s/m^3'
 
 class BagInputError(ValueError):
     """A bag lacks a topic or holds no usable samples (one line, names the bag and topic)."""
-
-
-def _stamp_ns(msg: Any, fallback: int) -> int:
-    stamp = getattr(getattr(msg, 'header', None), 'stamp', None)
-    if stamp is None:
-        return fallback
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def _field(msg: Any, path: str) -> float:
@@ -129,7 +123,7 @@ def read_bag_signals(bag: str | Path, topic_map: TopicMap, *,
         if targets is None:
             continue
         msg = contents.typestore.deserialize_cdr(raw, conn.msgtype)
-        stamp = _stamp_ns(msg, t_ns)
+        stamp = header_stamp_nanoseconds(msg, t_ns)
         for name, field_name in targets:
             source = wanted[name]
             series[name].append((stamp, _field(msg, field_name) * source.scale + source.offset))

@@ -33,6 +33,11 @@ import numpy.typing as npt
 
 from boomstab_bringup.recording.bag_writer import BagRecorder
 from boomstab_bringup.recording.bagread import read_bag
+from boomstab_middleware.timeutil import (
+    header_stamp_nanoseconds,
+    seconds_to_nanoseconds,
+    split_nanoseconds,
+)
 from boomstab_middleware.typestore import get_typestore
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.run_record import RunRecord
@@ -96,11 +101,6 @@ def _topic(namespace: str, relative: str) -> str:
     return f'{namespace.rstrip("/")}/{relative}'
 
 
-def _stamp(msg: Any, fallback: int) -> int:
-    stamp = msg.header.stamp if hasattr(msg, 'header') else None
-    return fallback if stamp is None else int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 def _numeric_fields(typestore: Any, msgtype: str) -> list[str]:
     _constants, fields = typestore.fielddefs[msgtype]
     return [name for name, (node_type, spec) in fields
@@ -136,7 +136,7 @@ def read_loop_bag(path: str | Path, *, namespace: str = '/boom',
         if targets is None and not table_name:
             continue
         msg = typestore.deserialize_cdr(raw, conn.msgtype)
-        stamp = _stamp(msg, t_ns)
+        stamp = header_stamp_nanoseconds(msg, t_ns)
         if targets is not None:
             for name, field_name in targets:
                 tables['signals'].setdefault(name, {})[stamp] = float(
@@ -192,8 +192,9 @@ def write_run_bag(record: RunRecord, path: str | Path, *, namespace: str = '/boo
             bag.add_topic(topic, msgtype)
         source_valve = 1 if record.controller else 0  # ValveCommand.CONTROLLER / OPERATOR
         for k, t_s in enumerate(record.t):
-            t_ns = round(float(t_s) * 1e9)
-            stamp = time_type(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+            t_ns = seconds_to_nanoseconds(float(t_s))
+            sec, nanosec = split_nanoseconds(t_ns)
+            stamp = time_type(sec=sec, nanosec=nanosec)
             header = header_type(stamp=stamp, frame_id='')
             bag.write('/clock', t_ns, typestore.serialize_cdr(clock_type(clock=stamp),
                                                                'rosgraph_msgs/msg/Clock'))

@@ -28,6 +28,7 @@ from boomstab_middleware.paramfile import load_dataclass, shipped_config_path
 
 __all__ = [
     'CONTROLLER_MODES',
+    'CORRECTING_MODES',
     'NODE_NAME',
     'ControllerParams',
     'default_params_path',
@@ -37,6 +38,8 @@ __all__ = [
 #: Operating modes: the conventional system, fixed-gain PD, fuzzy gain-scheduled PD (seed §5),
 #: and high-passed load-pressure feedback (the classic active damping baseline).
 CONTROLLER_MODES: Final = ('off', 'pd', 'fuzzy_pd', 'pressure_feedback')
+#: The modes that correct the operator's command: all but ``'off'``.
+CORRECTING_MODES: Final = tuple(mode for mode in CONTROLLER_MODES if mode != 'off')
 
 #: The node whose ``ros__parameters`` section holds these parameters.
 NODE_NAME: Final = 'controller_node'

@@ -8,53 +8,22 @@ once the inputs have been usable for ``resume_after_s`` the correction is blende
 linearly over ``resume_blend_s``, so the valve command never jumps by more than
 ``|correction| * control_period_s / resume_blend_s`` per step on the return.
 
-The tests, each evaluated every step (``SensorMonitor``; healthy maxima measured on the shipped
-plant: every shipped scenario with fuzzy PD, the training and evaluation suites also with no
-control; the transducer model of the training and evaluation suites is 0.625 bar white noise
-per sample after a 0.5 ms lag, ``boomstab_lab.noise_floor``):
+The tests, each evaluated every step (``SensorMonitor``):
 
-- **age**: the newest estimate is older than ``max_input_age_s`` (one control period): a
-  missing, dropped or delayed estimate is unusable from the second step without it;
-- **rejected**: the estimate's ``rejected_samples`` counter rose on consecutive steps: the
-  estimator threw away the pressures (out of the transducer's range) and the estimate is built
-  on old ones. A port at the tank (1.01 bar abs) sits only 1.6 sigma above the estimator's
-  range floor ``p_work_valid_min_abs_pa`` (-1 bar gauge), so the transducer's noise alone puts
-  it below now and then (healthy, training suite: 218-230 rejected steps per run, the deepest
-  reading 1.24 bar below the floor, runs of up to 4). A rejected step whose lowest reading is
-  below the floor by less than ``rejected_noise_depth_pa`` (3 bar, 6.4 sigma below the tank)
-  is that noise floor: a run of such steps falls back at ``rejected_noise_run_samples`` (10,
-  9 periods late; with both ports at the tank a healthy run that long comes 6.1e-4 times per
-  hour). Any other rejection in the run (a reading deeper than that, above the range, or none
-  known) makes it fall back at ``rejected_run_samples`` (3, 2 periods late). The estimate held
-  through a tolerated run is the last good one, of a port that has not left the tank;
+- **age**: the newest estimate is older than ``max_input_age_s`` (one control period);
+- **rejected**: the estimate's ``rejected_samples`` counter rose on consecutive steps
+  (``rejected_run_samples``; ``rejected_noise_run_samples`` where every rejected reading lies
+  less than ``rejected_noise_depth_pa`` below the range floor: a port at the tank in noise);
 - **non-finite** work-port reading, or none this step (a sensor dropout);
-- **jump**: a reading moved more than ``max_step_pa`` in one period (healthy maximum 5.59 bar
-  per 1 ms without transducer noise, 6.75 bar with it on the training suite; limit 10 bar): a
-  spike, or the onset of a bias or of a stuck sensor far from the truth;
-- **noise**: the RMS of the reading's second difference over ``noise_window_samples`` exceeds
-  ``noise_rms_pa`` (4.7 bar: 1.5 x the training suite's healthy maximum of 3.14 bar under the
-  transducer model, 0.38 bar without it). White noise of standard deviation sigma alone gives
-  sqrt(6) sigma (1.53 bar) on average and a 20-sample window's tail reaches 3.1 bar within
-  5 minutes; it exceeds 4.7 bar less than 2e-5 times per hour (Chernoff bound, both ports). The
-  fault table's burst of 20 bar noise crosses it 1 ms after its onset (the jump test fires
-  at the same step) and reaches about sqrt(6) x 20 = 49 bar once the window is full;
-- **stuck**: a reading repeated bit for bit ``stuck_samples`` times while the valve was open
-  (``|u_valve| > stuck_valve_min``; healthy maximum 0 repeats; limit 10): a transducer that
-  sees flow always changes;
-- **drift at rest**: with the valve closed (``|u_valve| <= rest_valve_max``) for
-  ``rest_settle_s``, the work ports are not trapped: the spool's centre leakage (P->A/B,
-  A/B->T) and the counterbalance valves' pilot leakage let each port relax toward its own leak
-  equilibrium (time constants of 0.6-10 s on the shipped plant). Each port's mean over
-  ``rest_window_samples`` may only relax first-order from its mean at arming, p0, toward an
-  equilibrium in [``rest_p_eq_low_pa``, ``rest_p_eq_high_pa``] (tank, 1.01 bar, to 78.4 bar)
-  with a time constant no shorter than ``rest_tau_min_s`` (2.4 s), give or take
-  ``rest_band_pa`` (1.5 bar) (:func:`rest_envelope`); a mean outside is a drift or bias. The
-  numbers come from the training suite's healthy rests (no control and fuzzy PD,
-  ``boomstab_lab.rest_envelope``): highest mean at rest 65.3 bar, longest time
-  constant admitted 4.81 s (falling) and 5.58 s (rising), noise excursion of the mean 0.69
-  bar; smallest distance of a healthy mean from the envelope 1.05 bar there. It cannot see a
-  drift that stays inside the envelope: one toward an equilibrium no faster than the
-  relaxation, most of all a downward one (the envelope lets a port fall to the tank).
+- **jump**: a reading moved more than ``max_step_pa`` in one period;
+- **noise**: the RMS of a reading's second difference over ``noise_window_samples`` exceeds
+  ``noise_rms_pa``;
+- **stuck**: a reading repeated bit for bit ``stuck_samples`` times while the valve was open;
+- **drift at rest**: with the valve closed for ``rest_settle_s``, a port's mean leaves the
+  first-order relaxation envelope of :func:`rest_envelope`.
+
+Every threshold, the healthy maximum it was set from and what it cannot see:
+``docs/faults.md`` ("The sensor tests").
 
 A sensor test that fails keeps the inputs unusable until the sensor has passed every test for
 ``resume_after_s``; the reason is kept as ``fallback_reason`` (``sensor_jump``, ...). The hold

@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from boomstab_controller.core.params import CORRECTING_MODES
 from boomstab_lab.commands.options import add_parameter_file_options
-from boomstab_sim.core.calibration import OPERATING_POINT_S, PAPER_POLE, run_open_loop
+from boomstab_sim.core.calibration import OPERATING_POINT_S, run_open_loop
 from boomstab_sim.core.linearize import dominant_pole_pair, linearize, pole_table
+from boomstab_sim.core.paper import PAPER_TABLE5
 from boomstab_sim.core.params import load_plant_params, pack_params
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
@@ -23,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_parameter_file_options(parser, 'plant')
     parser.add_argument('--all', action='store_true', help='list every pole')
     parser.add_argument('--controller',
-                        choices=('all', 'none', 'pd', 'fuzzy_pd', 'pressure_feedback'),
+                        choices=('all', 'none', *CORRECTING_MODES),
                         default='all',
                         help="also the closed loop (plant + estimator + this controller, fuzzy "
                              "gains frozen at the operating point) beside 'off', as Table 5's "
@@ -42,14 +44,15 @@ def run(args: argparse.Namespace) -> int:
     _, states, _ = run_open_loop(params, steady)
     lin = linearize(states[-1], 1.0, pack_params(params, mass_scale=scenario.mass_scale))
     pair = dominant_pole_pair(lin, spool_wn_rad_s=params.spool_wn_rad_s)
-    paper_wn = abs(complex(*PAPER_POLE))
+    paper_pole = PAPER_TABLE5['no_control']
+    paper_wn = abs(complex(*paper_pole))
     print(f'Table 5: dominant poles, U_cmd = +100 % (1.5 s into extension), output velocity '
           f'({scenario.name}, mass x{scenario.mass_scale:g})')
     print(f'{"":14s} {"pole":>22s} {"wn rad/s":>9s} {"damping":>8s}')
     print(f'{"model":14s} {pair.real:9.2f} +-{pair.imag:8.2f}i {pair.wn_rad_s:9.1f} '
           f'{pair.zeta:8.4f}')
-    print(f'{"paper":14s} {PAPER_POLE[0]:9.2f} +-{PAPER_POLE[1]:8.2f}i {paper_wn:9.1f} '
-          f'{-PAPER_POLE[0] / paper_wn:8.4f}')
+    print(f'{"paper":14s} {paper_pole[0]:9.2f} +-{paper_pole[1]:8.2f}i {paper_wn:9.1f} '
+          f'{-paper_pole[0] / paper_wn:8.4f}')
     if args.all:
         print('all poles:')
         for pole, wn, zeta in pole_table(lin):
@@ -58,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
                 continue
             print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  wn {wn:10.1f}  zeta {zeta:7.4f}')
     if args.controller != 'none':
+        from boomstab_lab.compare import CONTROLLED  # noqa: PLC0415 - needs all cores
         from boomstab_lab.experiments import LoopSetup  # noqa: PLC0415
         from boomstab_lab.poles import (  # noqa: PLC0415 - needs all cores
             pole_table_text,
@@ -65,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         )
 
         setup = LoopSetup.load(args.scenario, plant_params_path=args.plant_params)
-        modes = (('fuzzy_pd', 'pd', 'pressure_feedback') if args.controller == 'all'
+        modes = (CONTROLLED if args.controller == 'all'
                  else (args.controller,))
         poles = table5_poles(setup, modes=('off', *modes))
         for mode in modes:

@@ -17,10 +17,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from boomstab_controller.core.params import CONTROLLER_MODES
 from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_lab.commands.options import add_parameter_file_options, add_scenario_option
 from boomstab_lab.plots import plot_run
-from boomstab_sim.core.calibration import PAPER_NO_CONTROL
+from boomstab_sim.core.paper import EVENT_TIMES_S, EVENT_TITLES, PAPER_TABLE6
 from boomstab_sim.core.params import NoiseParams, load_plant_params
 from boomstab_sim.core.run_record import summary_metrics, write_metrics
 from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
@@ -28,16 +29,12 @@ from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 NAME = 'sim'
 HELP = 'run a scenario in one process (no middleware); write metrics.json and plots'
 
-CONTROLLERS = ('off', 'pd', 'fuzzy_pd', 'pressure_feedback')
-# Seed Table 6, "Proposed Control" rows: event -> (overshoot %, settling s).
-PAPER_PROPOSED = {'extend_start': (45.0, 0.23), 'extend_stop': (25.0, 0.51),
-                  'retract_start': (59.0, 0.46), 'retract_stop': (18.0, 0.49)}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab sim``."""
     add_scenario_option(parser)
-    parser.add_argument('--controller', choices=CONTROLLERS, default='off',
+    parser.add_argument('--controller', choices=CONTROLLER_MODES, default='off',
                         help="'off' = valve command is the operator command; the others "
                              "need boomstab_controller and boomstab_estimator")
     parser.add_argument('--out', type=Path, default=Path('out/sim'), help='output folder')
@@ -91,12 +88,9 @@ def table6_text(metrics: dict[str, Any]) -> str:
     The paper's numbers appear on the rows that are the paper's own events (same name at the
     same time as in Figure 14); other scenarios get the model's numbers only.
     """
-    labels = {'extend_start': ('Beginning of extension', 2.0),
-              'extend_stop': ('Stopping after extension', 5.0),
-              'retract_start': ('Beginning of retraction', 10.0),
-              'retract_stop': ('Stopping after retraction', 12.0)}
-    paper = PAPER_PROPOSED if metrics['controller'] != 'off' else {
-        name: (overshoot, settling) for name, overshoot, settling in PAPER_NO_CONTROL}
+    rows_key = 'proposed' if metrics['controller'] != 'off' else 'no_control'
+    paper = {name: (overshoot, settling)
+             for name, overshoot, settling in PAPER_TABLE6[rows_key]}
     rows = '"Proposed Control"' if metrics['controller'] != 'off' else '"No Control"'
     lines = [f'Table 6 ({metrics["scenario"]}, controller {metrics["controller"]}): '
              f'P1 overshoot and 5 % settling time; paper = its {rows} rows',
@@ -104,7 +98,7 @@ def table6_text(metrics: dict[str, Any]) -> str:
              f'{"paper":>7s}']
     for event in metrics['events']:
         name, t_s = event['name'], event['t_s']
-        label, paper_time = labels.get(name, (name, None))
+        label, paper_time = EVENT_TITLES.get(name, name), EVENT_TIMES_S.get(name)
         paper_os = paper_st = ''
         if paper_time is not None and abs(t_s - paper_time) < 1e-9 and name in paper:
             paper_os, paper_st = (f'{value:.2f}' if index else f'{value:.1f}'

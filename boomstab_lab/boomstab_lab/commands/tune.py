@@ -27,7 +27,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from boomstab_controller.core.params import default_params_path
+from boomstab_controller.core.params import CORRECTING_MODES, default_params_path
 from boomstab_lab.commands.options import add_parameter_file_options
 from boomstab_lab.experiments import (
     AUTHORITY_VARIANTS,
@@ -37,7 +37,7 @@ from boomstab_lab.experiments import (
     authority_markdown,
     evaluate_many,
 )
-from boomstab_lab.objective import EVENT_NAMES, PAPER_REDUCTIONS
+from boomstab_lab.objective import PAPER_REDUCTIONS
 from boomstab_lab.search import (
     SearchResult,
     SearchSpace,
@@ -45,6 +45,7 @@ from boomstab_lab.search import (
     render_controller_file,
     search,
 )
+from boomstab_sim.core.paper import EVENT_NAMES
 
 NAME = 'tune'
 HELP = ('search the gains of fuzzy_pd, pd and pressure_feedback on the training suite (grid + '
@@ -52,7 +53,7 @@ HELP = ('search the gains of fuzzy_pd, pd and pressure_feedback on the training 
 
 #: Search order: the fixed PD first, so that the fuzzy search can also start from a schedule
 #: around its gains (its budget is the same; the baselines lose nothing by it).
-MODES = ('pd', 'pressure_feedback', 'fuzzy_pd')
+MODES = tuple(sorted(CORRECTING_MODES, key=lambda mode: mode == 'fuzzy_pd'))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

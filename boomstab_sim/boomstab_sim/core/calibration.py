@@ -23,13 +23,12 @@ from boomstab_sim.core import model as m
 from boomstab_sim.core.integrator import simulate_open_loop
 from boomstab_sim.core.linearize import dominant_pole_pair, linearize
 from boomstab_sim.core.metrics import EventMetric, command_events, event_metrics
+from boomstab_sim.core.paper import PAPER_NO_CONTROL, PAPER_TABLE5
 from boomstab_sim.core.params import PlantParams, pack_params
 from boomstab_sim.core.plant import initial_state
 from boomstab_sim.core.scenario import Scenario, control_times
 
 __all__ = [
-    'PAPER_NO_CONTROL',
-    'PAPER_POLE',
     'CalibrationResult',
     'FitParameter',
     'Target',
@@ -43,15 +42,6 @@ __all__ = [
 Array = npt.NDArray[np.float64]
 _LOG = logging.getLogger(__name__)
 
-# Seed Table 6, no-control rows: (event, overshoot %, settling s).
-PAPER_NO_CONTROL = (
-    ('extend_start', 54.5, 0.34),
-    ('extend_stop', 35.8, 0.73),
-    ('retract_start', 72.0, 0.66),
-    ('retract_stop', 34.0, 0.68),
-)
-# Seed Table 5, no control: -5.36 +- 100i, damping 0.0535.
-PAPER_POLE = (-5.36, 100.0)
 OVERSHOOT_TOLERANCE = 0.20  # relative (issue 2)
 SETTLING_TOLERANCE = 0.30  # relative (issue 2)
 WN_TOLERANCE = 0.10  # relative (issue 2)
@@ -140,10 +130,11 @@ class CalibrationResult:
             out.append(Target(name=f'{name} settling s', paper=settling, model=st_model,
                               low=settling * (1 - SETTLING_TOLERANCE),
                               high=settling * (1 + SETTLING_TOLERANCE)))
-        wn_paper = math.hypot(*PAPER_POLE)
+        wn_paper = math.hypot(*PAPER_TABLE5['no_control'])
         out.append(Target(name='Table 5 wn rad/s', paper=wn_paper, model=self.wn_rad_s,
                           low=wn_paper * (1 - WN_TOLERANCE), high=wn_paper * (1 + WN_TOLERANCE)))
-        out.append(Target(name='Table 5 zeta', paper=-PAPER_POLE[0] / wn_paper, model=self.zeta,
+        out.append(Target(name='Table 5 zeta', paper=-PAPER_TABLE5['no_control'][0] / wn_paper,
+                          model=self.zeta,
                           low=ZETA_RANGE[0], high=ZETA_RANGE[1]))
         return out
 

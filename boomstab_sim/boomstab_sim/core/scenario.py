@@ -35,6 +35,7 @@ __all__ = [
     'control_times',
     'load_scenario',
     'paper_scenario_path',
+    'resolve_scenario_path',
     'scenario_dir',
 ]
 
@@ -170,14 +171,29 @@ def _number(path: Path, key: str, value: Any) -> float:
     return float(value)
 
 
+def resolve_scenario_path(path: str | Path) -> Path:
+    """The file a scenario argument names: as given, or a shipped scenario by its bare name.
+
+    A name without a folder that is not a file here (``paper.yaml``, ``paper``) is looked up
+    in :func:`scenario_dir`, with ``.yaml`` added when it has no suffix, so the README's
+    ``-p scenario_file:=paper.yaml`` works from any working directory. Anything else is
+    returned as given (a missing file is then reported by the reader, with its path).
+    """
+    given = Path(path)
+    if given.exists() or given.parent != Path('.') or not given.name:
+        return given
+    shipped = scenario_dir() / (given.name if given.suffix else f'{given.name}.yaml')
+    return shipped if shipped.is_file() else given
+
+
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file.
+    """Read and validate a scenario file (a path, or a shipped scenario's bare name).
 
     Raises:
         ConfigError: Unreadable or malformed file, unknown key, wrong type, value out of range
             (including a command outside [-1, 1]) or a bad plant override.
     """
-    path = Path(path)
+    path = resolve_scenario_path(path)
     document = read_yaml(path)
     if not isinstance(document, dict):
         raise ConfigError(path, None, 'a scenario must be a mapping')
