@@ -28,6 +28,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from boomstab_controller.core.supervision import SupervisionParams
+from boomstab_lab.experiments import suite_paths
+from boomstab_lab.faultloop import healthy_runs, shipped_cores
+from boomstab_sim.core.scenario import scenario_dir
 
 __all__ = ['Rejections', 'main', 'rejections', 'second_difference_rms']
 
@@ -83,10 +86,6 @@ def rejections(published_pa: np.ndarray, *, floor_pa: float, top_pa: float) -> R
 
 def main(argv: list[str] | None = None) -> int:
     """Print each healthy run's noise statistic and range-floor rejections."""
-    from boomstab_lab.experiments import suite_paths  # noqa: PLC0415
-    from boomstab_lab.faultloop import healthy_runs, shipped_cores  # noqa: PLC0415
-    from boomstab_sim.core.scenario import scenario_dir  # noqa: PLC0415
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--suite', default='training',
                         help="training, evaluation or 'other' (the shipped scenarios in neither)")

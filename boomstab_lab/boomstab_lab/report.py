@@ -15,12 +15,14 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import yaml
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 
 from boomstab_bringup.recording.loopbag import LoopBag, read_loop_bag
 from boomstab_sim.core.paper import EVENT_TITLES, PAPER_NO_CONTROL, PAPER_PROPOSED
+from boomstab_sim.core.params import load_plant_params
 
 __all__ = ['ReportRun', 'bag_size', 'write_report']
 
@@ -170,8 +172,6 @@ def write_report(out_dir: str | Path, runs: Sequence[ReportRun], *,
         BagReadError: A run's bag cannot be read.
         ValueError: A run's bag has no work-port samples.
     """
-    from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415
-
     out_dir = Path(out_dir)
     p_atm = load_plant_params().atmospheric_pressure_abs_pa
     loops = {run.controller: (run, read_loop_bag(run.run_dir / 'bag')) for run in runs}
@@ -229,8 +229,6 @@ def write_report(out_dir: str | Path, runs: Sequence[ReportRun], *,
 
 
 def _message_count(folder: Path) -> int | str:
-    import yaml  # noqa: PLC0415
-
     meta = folder / 'metadata.yaml'
     if not meta.is_file():
         return '?'

@@ -31,6 +31,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from boomstab_controller.core.supervision import SupervisionParams, rest_envelope
+from boomstab_lab.experiments import suite_paths
+from boomstab_lab.faultloop import healthy_runs
 
 __all__ = ['RestTrace', 'envelope_slack', 'main', 'required_time_constants', 'rest_traces',
            'tank_rest_excursion']
@@ -163,9 +165,6 @@ def envelope_slack(traces: list[RestTrace], params: SupervisionParams) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     """Print each healthy run's rest maxima, needed time constants and slack."""
-    from boomstab_lab.experiments import suite_paths  # noqa: PLC0415
-    from boomstab_lab.faultloop import healthy_runs  # noqa: PLC0415
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--suite', default='training', help='training or evaluation')
     args = parser.parse_args(argv)

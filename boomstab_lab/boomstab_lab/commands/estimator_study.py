@@ -187,10 +187,10 @@ def drift(args: argparse.Namespace, noise: NoiseParams | None) -> list[str]:
 
 
 def _plot_drift(result: dict[str, Any], path: Path) -> Path:
-    import matplotlib  # noqa: PLC0415
+    import matplotlib  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
 
     matplotlib.use('Agg')
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
 
     t = result['t']
     error = (result['x_hat'] - result['x_true']) * 1e3

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
             print(f'  {pole.real:12.2f} {pole.imag:+12.2f}i  wn {wn:10.1f}  zeta {zeta:7.4f}')
     if args.controller != 'none':
         from boomstab_lab.compare import CONTROLLED  # noqa: PLC0415 - needs all cores
-        from boomstab_lab.experiments import LoopSetup  # noqa: PLC0415
+        from boomstab_lab.experiments import LoopSetup  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
         from boomstab_lab.poles import (  # noqa: PLC0415 - needs all cores
             pole_table_text,
             table5_poles,

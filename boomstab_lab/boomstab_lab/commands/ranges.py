@@ -151,7 +151,7 @@ def bag_signals(bags: Sequence[Path], *, topic_map: Any,
     Raises:
         BagInputError: A bag without the pressures or a command (names the topic).
     """
-    from boomstab_bringup.commands.identify import read_bag_signals  # noqa: PLC0415
+    from boomstab_bringup.commands.identify import read_bag_signals  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
 
     x_errors: list[np.ndarray] = []
     dx_errors: list[np.ndarray] = []
@@ -209,8 +209,8 @@ def run(args: argparse.Namespace) -> int:
     estimator_params = load_estimator_params(args.estimator_params or args.into)
     stamp = datetime.datetime.now(datetime.UTC).strftime('%Y-%m-%d %H:%M UTC')
     if args.bags:
-        from boomstab_bringup.commands.identify import BagInputError  # noqa: PLC0415
-        from boomstab_bringup.replay import load_topic_map  # noqa: PLC0415
+        from boomstab_bringup.commands.identify import BagInputError  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
+        from boomstab_bringup.replay import load_topic_map  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
 
         try:
             x_errors, dx_errors = bag_signals(args.bags, topic_map=load_topic_map(args.topics),

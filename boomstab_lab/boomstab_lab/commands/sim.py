@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
                              controller=controller)
     metrics = summary_metrics(record, controller=args.controller)
     if estimator is not None:
-        from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415
+        from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
 
         metrics['estimator'] = accuracy_from_run(record)
     path = write_metrics(args.out / 'metrics.json', metrics)
@@ -152,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
               f'{block["position_final_error_m"] * 1e3:.2f} mm')
     print(f'wrote {path}')
     if not args.no_bag:
-        from boomstab_bringup.recording.loopbag import write_run_bag  # noqa: PLC0415
+        from boomstab_bringup.recording.loopbag import write_run_bag  # noqa: PLC0415 - loaded when this command runs, not for every boomstab call
 
         bag = args.out / 'bag'
         if bag.exists():
