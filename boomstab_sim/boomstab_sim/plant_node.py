@@ -465,7 +465,14 @@ class PlantNode:
         return 0
 
     def _run_lockstep(self) -> None:
+        # A line per second of plant time, so a node run alone shows how far it is (its
+        # answers come from other processes; waiting for them is otherwise silent).
+        report_every = max(1, round(1.0 / self.dt))
         for k in range(self.n_steps + 1):
+            if k and k % report_every == 0:
+                self.log.info(f'progress: plant time {k * self.dt:.3f} of '
+                              f'{self.n_steps * self.dt:.3f} s (step {k} of {self.n_steps}), '
+                              f'{self.counters["step_timeouts"]} step timeouts')
             self._await_recorder(k)
             self._await_kill(k)
             if not self.node.ok():

@@ -225,3 +225,15 @@ def test_killed_bringup_leaves_no_orphans(tmp_path: Path) -> None:
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
+
+
+@pytest.mark.slow
+def test_lockstep_plant_reports_its_progress_each_second_of_plant_time(tmp_path: Path) -> None:
+    proc = start_bringup(tmp_path, 2.2, '--controller', 'off')
+    _stdout, stderr = proc.communicate(timeout=240)
+    assert proc.returncode == 0, stderr
+    plant_log = (tmp_path / 'out' / 'logs' / 'plant_node.log').read_text()
+    progress = re.findall(r'progress: plant time ([0-9.]+) of ([0-9.]+) s \(step (\d+) of (\d+)\)',
+                          plant_log)
+    assert progress == [('1.000', '2.200', '1000', '2200'), ('2.000', '2.200', '2000', '2200')]
+    assert int(re.search(r'(\d+) steps in ', plant_log)[1]) == 2201  # the summary still last
