@@ -44,20 +44,20 @@ class EstimatorParams:
     bore_diameter_m: float = 0.050  # m, D1, seed Table 2
     rod_diameter_m: float = 0.025  # m, D2, seed Table 2
     stroke_m: float = 0.325  # m, seed Table 2
-    piston_dead_volume_m3: float = 9.11149e-05  # m^3, V1min of Eq. 30 (identification)
-    rod_dead_volume_m3: float = 0.000188441  # m^3, V2 at full extension, V2max = this + A2*stroke
-    line_volume_extend_m3: float = 0.000226519  # m^3, valve-to-CBV hose on the P_we side
-    line_volume_retract_m3: float = 0.000226519  # m^3, valve-to-CBV hose on the P_wr side
+    piston_dead_volume_m3: float = 0.000225618  # m^3, V1min of Eq. 30 (identification)
+    rod_dead_volume_m3: float = 0.000499579  # m^3, V2 at full extension, V2max = this + A2*stroke
+    line_volume_extend_m3: float = 0.000346896  # m^3, valve-to-CBV hose on the P_we side
+    line_volume_retract_m3: float = 0.000346896  # m^3, valve-to-CBV hose on the P_wr side
     bulk_modulus_piston_pa: float = 1.25638e+09  # Pa, beta_1 (effective, identification)
-    bulk_modulus_rod_pa: float = 1.04776e+09  # Pa, beta_2 (effective, identification)
-    bulk_modulus_line_pa: float = 8.75493e+08  # Pa, hoses (effective, identification)
+    bulk_modulus_rod_pa: float = 9.98039e+08  # Pa, beta_2 (effective, identification)
+    bulk_modulus_line_pa: float = 6.61554e+08  # Pa, hoses (effective, identification)
     atmospheric_pressure_abs_pa: float = 101325.0  # Pa absolute, standard atmosphere
     chamber_pressure_floor_abs_pa: float = 2e4  # Pa absolute, cavitation floor (reasoning)
     # --- proportional valve: load-independent flow (Eqs. 1-3, 16)
-    valve_max_flow_m3s: float = 0.000136989  # m^3/s, Q_max at 100 % command (identification)
-    spool_wn_rad_s: float = 271.469  # rad/s, Eq. 3 natural frequency (datasheet); 0 = no lag
+    valve_max_flow_m3s: float = 0.000201414  # m^3/s, Q_max at 100 % command (identification)
+    spool_wn_rad_s: float = 174.15  # rad/s, Eq. 3 natural frequency (datasheet); 0 = no lag
     spool_zeta: float = 0.7  # Eq. 3 damping ratio (datasheet)
-    spool_full_stroke_time_s: float = 0.0205505  # s, slew limit 0 -> 100 % (datasheet); 0 = none
+    spool_full_stroke_time_s: float = 0.0119315  # s, slew limit 0 -> 100 % (datasheet); 0 = none
     compensator_dp_pa: float = 10e5  # Pa, P_PC of Eq. 1, sets the meter-out gain (datasheet)
     meter_out_gain_ratio: float = 1.0  # meter-out / meter-in flow gain (datasheet)
     tank_pressure_abs_pa: float = 101325.0  # Pa abs, vented reservoir (reasoning)
@@ -69,22 +69,22 @@ class EstimatorParams:
     x_ideal_through_spool: bool = True  # x_ideal (Eq. 35) sees the nominal spool response
     operator_to_valve_gain: float = 1.0  # valve fraction per operator fraction (headroom)
     # --- one-way valves and lines (Eqs. 19-20, 22), linear resistances
-    r1_pa_s_m3: float = 2.48309e+08  # Pa s/m^3, R1, one-way valve extension side (identification)
-    r_trans_extend_pa_s_m3: float = 2.79039e+09  # Pa s/m^3, R_trans(e) (identification)
-    r2_pa_s_m3: float = 2.48309e+08  # Pa s/m^3, R2, one-way valve retraction side (identification)
-    r_trans_retract_pa_s_m3: float = 1.91676e+09  # Pa s/m^3, R_trans(r) (identification)
+    r1_pa_s_m3: float = 3.61707e+08  # Pa s/m^3, R1, one-way valve extension side (identification)
+    r_trans_extend_pa_s_m3: float = 1.72956e+09  # Pa s/m^3, R_trans(e) (identification)
+    r2_pa_s_m3: float = 3.61707e+08  # Pa s/m^3, R2, one-way valve retraction side (identification)
+    r_trans_retract_pa_s_m3: float = 1.21127e+09  # Pa s/m^3, R_trans(r) (identification)
     # --- counterbalance valves for the return-side build-up (Eqs. 8-10, 14-15, 18)
     cbv_pilot_ratio: float = 3.0  # alpha, seed Table 2
-    cbv_flow_gain: float = 1.32362e-06  # m^3/s/sqrt(Pa), K_CBV fully open (identification)
+    cbv_flow_gain: float = 3.18138e-07  # m^3/s/sqrt(Pa), K_CBV fully open (identification)
     check_flow_gain: float = 7.5e-07  # m^3/s/sqrt(Pa), one-way valve fully open (identification)
-    cbv_piston_crack_pa: float = 2.9719e+07  # Pa, piston-side cracking P_crCBV (identification)
-    cbv_piston_span_pa: float = 1.3736e+06  # Pa, P_OPCBV - P_crCBV, piston side (identification)
-    cbv_rod_crack_pa: float = 3.94731e+06  # Pa, rod-side cracking (identification)
-    cbv_rod_span_pa: float = 6.03705e+06  # Pa, rod side full-open minus cracking (identification)
-    cbv_opening_exponent: float = 1.0925  # metering area ~ opening**n; 1 = Eq. 10 (datasheet)
-    cbv_pilot_time_constant_s: float = 0.496207  # s, piston-side CBV pilot lag (damping orifice)
-    cbv_rod_pilot_time_constant_s: float = 0.132457  # s, rod-side CBV pilot lag (damping orifice)
-    cbv_port_referenced: bool = True  # valve-side port pressure adds to the setting (datasheet)
+    cbv_piston_crack_pa: float = 2.03693e+07  # Pa, piston-side cracking P_crCBV (identification)
+    cbv_piston_span_pa: float = 3.50996e+06  # Pa, P_OPCBV - P_crCBV, piston side (identification)
+    cbv_rod_crack_pa: float = 3.63932e+06  # Pa, rod-side cracking (identification)
+    cbv_rod_span_pa: float = 4.63049e+06  # Pa, rod side full-open minus cracking (identification)
+    cbv_opening_exponent: float = 1.30209  # metering area ~ opening**n; 1 = Eq. 10 (datasheet)
+    cbv_pilot_time_constant_s: float = 1.43855  # s, piston-side CBV pilot lag (damping orifice)
+    cbv_rod_pilot_time_constant_s: float = 0.914987  # s, rod-side CBV pilot lag (damping orifice)
+    cbv_port_referenced: bool = False  # valve-side port pressure adds to the setting (datasheet)
     # --- which chamber comes from its work port in the stop modes (Eqs. 25-27)
     stop_after_retraction_piston_source: str = 'valve_block'  # Eq. 24 form; 'work_port' = Eq. 26
     stop_after_retraction_rod_source: str = 'valve_block'  # Eq. 27: P2 = P_wr
@@ -104,7 +104,7 @@ class EstimatorParams:
     # --- initial state (Section 4.2)
     initial_position_m: float = 0.01  # m, x_hat(0); seed Section 4.2 takes x = 0
     initial_pressure_source: str = 'parameter'  # 'work_port' or 'parameter'
-    initial_p_chamber_piston_abs_pa: float = 4.49566e+06  # Pa abs, holding pressure at start
+    initial_p_chamber_piston_abs_pa: float = 3.31142e+06  # Pa abs, holding pressure at start
     initial_p_chamber_rod_abs_pa: float = 300000.0  # Pa abs, trapped rod-side pressure at start
     # --- static load balance in the stop modes (an addition to the seed, docs/estimator.md)
     load_average_time_s: float = 0.5  # s, averaging of (P1-Patm)A1-(P2-Patm)A2 in motion
@@ -125,10 +125,10 @@ class EstimatorParams:
     highpass_cutoff_rad_s: float = 20.0  # rad/s, 2nd-order Butterworth high-pass on x_error
     highpass_order: int = 2  # 1 or 2
     derivative_cutoff_rad_s: float = 300.0  # rad/s, roll-off of the dx_error differentiator
-    x_error_min_m: float = -0.00225213  # m, normalisation range (boomstab ranges)
-    x_error_max_m: float = 0.00264662  # m, normalisation range (boomstab ranges)
-    dx_error_min_m_s: float = -0.0730698  # m/s, normalisation range (boomstab ranges)
-    dx_error_max_m_s: float = 0.159688  # m/s, normalisation range (boomstab ranges)
+    x_error_min_m: float = -0.00332797  # m, normalisation range (boomstab ranges)
+    x_error_max_m: float = 0.00566754  # m, normalisation range (boomstab ranges)
+    dx_error_min_m_s: float = -0.16631  # m/s, normalisation range (boomstab ranges)
+    dx_error_max_m_s: float = 0.188939  # m/s, normalisation range (boomstab ranges)
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
