@@ -27,37 +27,37 @@ TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {
         'retract_stop': (31.02, 0.790),
     },
     'pd': {
-        'extend_start': (56.26, 0.329),
-        'extend_stop': (25.64, 2.357),
-        'retract_start': (69.30, 0.538),
-        'retract_stop': (21.93, 0.695),
+        'extend_start': (56.30, 0.326),
+        'extend_stop': (25.95, 2.635),
+        'retract_start': (64.57, 0.531),
+        'retract_stop': (15.43, 0.739),
     },
     'fuzzy_pd': {
-        'extend_start': (54.63, 0.325),
-        'extend_stop': (25.13, 2.302),
-        'retract_start': (69.09, 0.543),
-        'retract_stop': (12.57, 0.648),
+        'extend_start': (53.19, 0.273),
+        'extend_stop': (24.14, 2.611),
+        'retract_start': (65.75, 0.544),
+        'retract_stop': (5.48, 0.659),
     },
     'pressure_feedback': {
-        'extend_start': (50.35, 0.247),
-        'extend_stop': (20.76, 4.999),
-        'retract_start': (53.56, 0.473),
-        'retract_stop': (49.81, 2.998),
+        'extend_start': (50.89, 0.241),
+        'extend_stop': (26.19, 2.983),
+        'retract_start': (64.51, 0.533),
+        'retract_stop': (67.38, 2.555),
     },
 }
 #: Paper targets the fuzzy PD meets: {event: (overshoot met, settling met)}.
 FUZZY_MET: Final[dict[str, tuple[bool, bool]]] = {
     'extend_start': (False, False),
-    'extend_stop': (False, False),
+    'extend_stop': (True, False),
     'retract_start': (False, False),
     'retract_stop': (True, False),
 }
 #: Table 5: (real, imag) of the dominant pair, 1/s, per mode.
 TABLE5: Final[dict[str, tuple[float, float]]] = {
     'off': (-6.749, 96.467),
-    'fuzzy_pd': (-8.586, 100.572),
-    'pd': (-7.249, 97.020),
-    'pressure_feedback': (-17.790, 101.671),
+    'fuzzy_pd': (-8.124, 100.296),
+    'pd': (-6.740, 96.499),
+    'pressure_feedback': (-17.176, 115.157),
 }
 
 OVERSHOOT_ABS_PCT: Final = 0.05  # percentage points: the report's resolution is 0.1

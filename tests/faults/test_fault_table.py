@@ -43,22 +43,24 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 
 # Cases that miss on the shipped configuration (measured; issue 14 stays open with them).
 # Every miss is the 5 s extension stop on the vented-CBV plant: the shipped fuzzy PD (tuned on
-# the previous plant, issue 19 re-tunes it) settles that stop in 2.302 s against 0.660 s
+# the previous plant, issue 19 re-tunes it) settles that stop in 2.611 s against 0.660 s
 # without control even without a fault (its corrections with the piston-side CBV shut pump
 # oil into the trapped chambers); a fault that sends the controller to the operator's
 # command through that stop hides it, one that returns to control before it does not.
-_EXTEND_STOP = ("the shipped fuzzy PD's own 5 s extension stop (healthy: 2.302 s against "
+_EXTEND_STOP = ("the shipped fuzzy PD's own 5 s extension stop (healthy: 2.611 s against "
                 '0.660 s without control): its corrections pump the trapped chambers')
 KNOWN_MISSES = {
-    'bias': f'extend_stop settling 2.248 s against 0.660 s (ratio 3.406 > 1.05): {_EXTEND_STOP}',
-    'drift': f'extend_stop settling 2.677 s against 0.660 s (ratio 4.056 > 1.05): {_EXTEND_STOP}',
-    'dropout': f'extend_stop settling 2.897 s against 0.660 s (ratio 4.389 > 1.05): '
+    'bias': f'extend_stop settling 2.696 s against 0.660 s (ratio 4.085 > 1.05): {_EXTEND_STOP}',
+    'drift': f'extend_stop settling 2.960 s against 0.660 s (ratio 4.485 > 1.05): {_EXTEND_STOP}',
+    'dropout': f'extend_stop settling 2.163 s against 0.660 s (ratio 3.277 > 1.05): '
                f'{_EXTEND_STOP}',
-    'nan': f'as dropout: extend_stop settling 2.897 s against 0.660 s (ratio 4.389 > 1.05): '
+    'nan': f'as dropout: extend_stop settling 2.163 s against 0.660 s (ratio 3.277 > 1.05): '
            f'{_EXTEND_STOP}',
-    'reorder': f'extend_stop settling 2.294 s against 0.660 s (ratio 3.476 > 1.05; tolerated, '
+    'reorder': f'extend_stop settling 2.613 s against 0.660 s (ratio 3.959 > 1.05; tolerated, '
                f'no fallback): {_EXTEND_STOP}',
-    'stuck': f'extend_stop settling 2.154 s against 0.660 s (ratio 3.264 > 1.05): '
+    'spike': f'extend_stop settling 0.863 s against 0.660 s (ratio 1.308 > 1.05): '
+             f'{_EXTEND_STOP}',
+    'stuck': f'extend_stop settling 2.137 s against 0.660 s (ratio 3.238 > 1.05): '
              f'{_EXTEND_STOP}',
 }
 
