@@ -49,7 +49,6 @@ def test_bag_signals_follow_the_lockstep_convention(short_bag):
     assert data.u_valve[0] == 0.0
 
 
-@pytest.mark.xfail(strict=True, reason='plant ca75199: the equation-error start on the 2 s bag is further than 4 % from the nominal Q_max (the effective flow is ~2 % below it and the short bag is dominated by the start transients)')  # noqa: E501
 def test_equation_error_start_finds_the_valve_flow(short_bag):
     bag, _record = short_bag
     data = read_bag_signals(bag, DEFAULT_TOPIC_MAP, need_truth=True)
@@ -95,7 +94,6 @@ def test_bags_of_other_rates_are_held_onto_the_pressure_grid(short_bag, tmp_path
                                             type='std_msgs/msg/Float64')}), need_truth=True)
 
 
-@pytest.mark.xfail(strict=True, reason='plant ca75199: the 1-iteration fit on the 2 s bag lands further than 2 % from the nominal Q_max')  # noqa: E501
 def test_identify_writes_a_loadable_file_with_intervals_and_a_plot(short_bag, tmp_path):
     bag, _record = short_bag
     out = tmp_path / 'estimator_node.yaml'
