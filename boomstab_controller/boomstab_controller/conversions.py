@@ -20,7 +20,7 @@ def controller_input_from_message(msg: Any) -> ControllerInput:
                            dx_error=float(msg.dx_error), x_error_norm=float(msg.x_error_norm),
                            dx_error_norm=float(msg.dx_error_norm), degraded=bool(msg.degraded),
                            p_chamber_piston=float(msg.p_chamber_piston),
-                           p_chamber_rod=float(msg.p_chamber_rod))
+                           p_chamber_rod=float(msg.p_chamber_rod), mode=int(msg.mode))
 
 
 def valve_command_message(stamp_ns: int, output: ControllerOutput, *, mode: str) -> Any:

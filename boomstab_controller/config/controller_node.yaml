@@ -27,3 +27,10 @@
     correction_limit: 1.0  # - ; max |correction| as valve fraction, every mode. Source: not searched (1 = only the valve's range limits it)
     correction_lowpass_rad_s: 300.0  # rad/s ; first-order low-pass on the correction, every mode (0 = none). Source: not searched; docs/tuning.md section 1 (transducer noise)
     stale_timeout_s: 0.005  # s ; inputs older/newer than this fall back. Source: reasoning: 5 control periods of 1 ms (not searched)
+    gate_enabled: true  # - ; gate the correction by the estimator's mode and x_error (core/gate.py, every controlled mode). Source: issue 19, docs/controller.md (The gate)
+    gate_extend_delay_s: 0.0  # s ; gate shut this long into an extension. Source: reasoning: lifting opens no counterbalance valve first (not searched yet)
+    gate_retract_delay_s: 0.2  # s ; gate shut this long into a retraction. Source: issue 19: the piston-side CBV cracks 0.19 s into the paper's lowering (not searched yet)
+    gate_fade_s: 0.01  # s ; the gate's gain 0 -> 1 or back (bumpless). Source: paper case, shipped gains: fade 0.01 s cost 64.09, 0.05 s 70.74 (docs/controller.md, The gate; not searched yet)
+    gate_ring_threshold_m: 0.0002  # m ; in a stop the gate shuts once the |x_error| envelope is below this. Source: docs/controller.md (The gate), measured ring envelopes (not searched yet)
+    gate_stop_max_s: 0.5  # s ; in a stop the gate shuts at the latest this long after it. Source: issue 19: correction faded out 0.5 s into a stop (not searched yet)
+    gate_envelope_time_s: 0.05  # s ; decay time of the |x_error| envelope's peak hold. Source: reasoning: holds a peak across a half period (31 ms) of the boom mode

@@ -28,14 +28,19 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
 
-from boomstab_lab.experiments import Knobs, LoopSetup, run_knobs, run_summary
+from boomstab_lab.experiments import Knobs, LoopSetup, evaluate_many, run_knobs, run_summary
 from boomstab_lab.objective import (
+    COST_TERMS,
     EVENT_NAMES,
     FINAL_SHIFT_LIMIT_M,
     NEVER_WORSE_PCT,
+    OVERSHOOT_FLOOR_PCT,
     PAPER_CONTROLLED,
     PAPER_NO_CONTROL,
     PAPER_REDUCTIONS,
+    SETTLING_FLOOR_S,
+    case_cost_terms,
+    end_stop_events,
     final_shift_m,
     never_worse_violations,
     reductions,
@@ -50,6 +55,9 @@ __all__ = [
     'LABELS',
     'MODES',
     'Comparison',
+    'ablation_markdown',
+    'ablation_rows',
+    'cost_terms_markdown',
     'metrics_document',
     'plot_comparison',
     'render_report',
@@ -254,6 +262,19 @@ def render_report(comparison: Comparison, met: Mapping[str, Any], *,
                      f' saturated {100 * run.get("saturated_fraction", 0.0):.1f} % of samples; '
                      f'never worse than off by > {NEVER_WORSE_PCT:g} %: '
                      + ('met' if not worse else '**WORSE**: ' + '; '.join(worse)))
+    off = comparison.summaries['off']
+    controlled = [m for m in CONTROLLED if m in met]
+    lines += ['', '## The cost on this case, term by term', '',
+              'boomstab_lab/boomstab_lab/objective.py (`case_cost_terms`; lower is better; the '
+              f'floors: {OVERSHOOT_FLOOR_PCT:g} point of overshoot, '
+              f'{1e3 * SETTLING_FLOOR_S:g} ms of settling):', '',
+              cost_terms_markdown({LABELS[m]: case_cost_terms(off, comparison.summaries[m])
+                                   for m in controlled}), '']
+    stops = [f'- {LABELS[m]}: {e.name} at {e.t_s:g} s: {e.added_pa / _BAR:.1f} bar of P1 '
+             'added against the stop' for m in controlled
+             for e in end_stop_events(off, comparison.summaries[m])]
+    if stops:
+        lines += ['End-stop events (not Table 6 events, scored apart):', '', *stops, '']
     fz = met.get('fuzzy_pd')
     if fz is not None:
         missed = [f'{_EVENT_TITLES[n]}: {q}' for n, e in fz['events'].items()
@@ -280,27 +301,39 @@ def render_report(comparison: Comparison, met: Mapping[str, Any], *,
 
 
 # ----------------------------------------------------------------------------------- suite
+def mode_row(off: Mapping[str, Any], run: Mapping[str, Any]) -> dict[str, Any]:
+    """One controller on one case: its scored events' reductions, end stops, violations, cost.
+
+    ``mean_reduction_pct`` is the mean of the floored relative reductions (overshoot and
+    settling, each clipped to [-200, 100] %) over the Table 6 events; the end-stop events are
+    listed apart with the P1 the controller added there.
+    """
+    events = scored_events(off, run)
+    values = [min(max(v, _MEAN_FLOOR_PCT), 100.0) for e in events
+              for v in (e.overshoot_reduction_pct, e.settling_reduction_pct)]
+    return {
+        'events': [{'name': e.name, 't_s': e.t_s, 'off_overshoot_pct': e.off_overshoot_pct,
+                    'overshoot_pct': e.overshoot_pct, 'off_settling_s': e.off_settling_s,
+                    'settling_s': e.settling_s,
+                    'overshoot_reduction_pct': e.overshoot_reduction_pct,
+                    'settling_reduction_pct': e.settling_reduction_pct} for e in events],
+        'end_stop_events': [{'name': e.name, 't_s': e.t_s, 'added_pa': e.added_pa}
+                            for e in end_stop_events(off, run)],
+        'mean_reduction_pct': float(np.mean(values)) if values else math.nan,
+        'worst_reduction_pct': float(np.min(values)) if values else math.nan,
+        'final_shift_m': final_shift_m(off, run),
+        'max_abs_valve_command': float(run['max_abs_valve_command']),
+        'never_worse_violations': never_worse_violations(off, run),
+        'cost_terms': case_cost_terms(off, run)}
+
+
 def suite_summary(comparison: Comparison) -> dict[str, Any]:
     """One case's row: per controlled mode the scored events' reductions and violations."""
     off = comparison.summaries['off']
     row: dict[str, Any] = {'scenario': comparison.scenario.name,
                            'source': comparison.scenario.source, 'modes': {}}
     for mode in (m for m in CONTROLLED if m in comparison.summaries):
-        run = comparison.summaries[mode]
-        events = scored_events(off, run)
-        values = [min(max(v, _MEAN_FLOOR_PCT), 100.0) for e in events
-                  for v in (e.overshoot_reduction_pct, e.settling_reduction_pct)]
-        row['modes'][mode] = {
-            'events': [{'name': e.name, 't_s': e.t_s, 'off_overshoot_pct': e.off_overshoot_pct,
-                        'overshoot_pct': e.overshoot_pct, 'off_settling_s': e.off_settling_s,
-                        'settling_s': e.settling_s,
-                        'overshoot_reduction_pct': e.overshoot_reduction_pct,
-                        'settling_reduction_pct': e.settling_reduction_pct} for e in events],
-            'mean_reduction_pct': float(np.mean(values)) if values else math.nan,
-            'worst_reduction_pct': float(np.min(values)) if values else math.nan,
-            'final_shift_m': final_shift_m(off, run),
-            'max_abs_valve_command': float(run['max_abs_valve_command']),
-            'never_worse_violations': never_worse_violations(off, run)}
+        row['modes'][mode] = mode_row(off, comparison.summaries[mode])
     return row
 
 
@@ -333,11 +366,23 @@ def suite_markdown(rows: Sequence[Mapping[str, Any]], *, suite: str) -> str:
         f'**{totals[m][0]:.1f} / {totals[m][1]:.1f}**' for m in modes) + ' | |')
     lines += ['', f'Per case: "mean" is the mean of the relative reductions (overshoot and '
               'settling, %, each clipped to [-200, 100]) over its scored events (starts and '
-              'stops held >= 0.5 s), "worst" the smallest of them; positive = better than no '
-              'control. **WORSE**: some event '
-              f'is worse than no control by more than {NEVER_WORSE_PCT:g} % (relative); the '
-              'list follows. Last row: the mean of the per-case means, and the worst per-case '
-              'mean.', '']
+              'stops held >= 0.5 s, none on an end stop), "worst" the smallest of them; '
+              'positive = better than no control; a difference below the floors '
+              f'({OVERSHOOT_FLOOR_PCT:g} point of overshoot, {1e3 * SETTLING_FLOOR_S:g} ms of '
+              'settling) counts as none. **WORSE**: some event is worse than no control by '
+              f'more than {NEVER_WORSE_PCT:g} % (relative) and the floor; the list follows. '
+              'Last row: the mean of the per-case means, and the worst per-case mean.', '']
+    stops = [f'- {row["scenario"]}, {LABELS[m]}: {e["name"]} at {e["t_s"]:g} s: '
+             f'{e["added_pa"] / _BAR:.1f} bar of P1 added against the stop'
+             for row in rows for m in modes
+             for e in row['modes'][m].get('end_stop_events', [])]
+    if stops:
+        lines += ['End-stop events (not Table 6 events; scored apart on the P1 added beyond '
+                  'no control\'s, floor 1 bar):', '', *stops, '']
+    lines += ['Cost terms (mean over the cases, boomstab_lab/boomstab_lab/objective.py):', '',
+              cost_terms_markdown({LABELS[m]: _mean_terms([r['modes'][m]['cost_terms']
+                                                           for r in rows]) for m in modes}),
+              '']
     violations = [f'- {row["scenario"]}, {LABELS[m]}: {text}' for row in rows for m in modes
                   for text in row['modes'][m]['never_worse_violations']]
     lines += (['Never-worse violations:', '', *violations, ''] if violations
@@ -351,6 +396,63 @@ def suite_markdown(rows: Sequence[Mapping[str, Any]], *, suite: str) -> str:
                   + f' on the mean over cases: {_mark(beats_mean)}; on the worst case: '
                   f'{_mark(beats_worst)}.', '']
     return '\n'.join(lines)
+
+
+def _mean_terms(rows: Sequence[Mapping[str, float]]) -> dict[str, float]:
+    return {name: float(np.mean([r.get(name, 0.0) for r in rows])) for name in COST_TERMS}
+
+
+def cost_terms_markdown(terms: Mapping[str, Mapping[str, float]]) -> str:
+    """One row per controller: each term of the cost and their sum (lower is better)."""
+    lines = ['| controller | ' + ' | '.join(COST_TERMS) + ' | cost |',
+             '|---|' + '---|' * (len(COST_TERMS) + 1)]
+    for label, row in terms.items():
+        lines.append(f'| {label} | ' + ' | '.join(f'{row.get(n, 0.0):.2f}' for n in COST_TERMS)
+                     + f' | {sum(row.get(n, 0.0) for n in COST_TERMS):.2f} |')
+    return '\n'.join(lines)
+
+
+# ------------------------------------------------------------------------------- ablations
+def ablation_rows(setup: LoopSetup, variants: Mapping[str, Knobs], *, workers: int = 1
+                  ) -> dict[str, dict[str, Any]]:
+    """Each variant (e.g. ``boomstab tune --mode ablations``' best.json) on the setup's cases.
+
+    Returns per variant: the suite's cost and terms, the mean over the cases of the per-case
+    mean reduction, the worst per-case mean, and the never-worse violations.
+    """
+    names = list(variants)
+    evaluations = evaluate_many(setup, [variants[n] for n in names], workers=workers)
+    out: dict[str, dict[str, Any]] = {}
+    for name, evaluation in zip(names, evaluations, strict=True):
+        per_case = [mode_row(off, run) for off, run in zip(evaluation.off_summaries,
+                                                          evaluation.summaries, strict=True)]
+        means = [row['mean_reduction_pct'] for row in per_case]
+        out[name] = {'knobs': variants[name].short(), 'cost': evaluation.cost,
+                     'terms': evaluation.terms,
+                     'mean_reduction_pct': float(np.mean(means)),
+                     'worst_case_mean_pct': float(np.min(means)),
+                     'never_worse_violations': evaluation.never_worse_violations()}
+    return out
+
+
+def ablation_markdown(rows: Mapping[str, Mapping[str, Any]], *, suite: str) -> str:
+    """The ablation table: per variant the suite's mean reduction, worst case, cost."""
+    lines = [f'| variant | mean reduction over the {suite} cases (%) | worst case mean (%) | '
+             'never-worse violations | cost | knobs |', '|---|---|---|---|---|---|']
+    for name, row in rows.items():
+        lines.append(f'| {name} | {row["mean_reduction_pct"]:.1f} | '
+                     f'{row["worst_case_mean_pct"]:.1f} | {len(row["never_worse_violations"])} '
+                     f'| {row["cost"]:.2f} | `{row["knobs"]}` |')
+    fuzzy = rows.get('fuzzy_pd')
+    if fuzzy is not None and len(rows) > 1:
+        margins = {n: fuzzy['mean_reduction_pct'] - r['mean_reduction_pct']
+                   for n, r in rows.items() if n != 'fuzzy_pd'}
+        ok = all(m >= 3.0 for m in margins.values())
+        lines += ['', 'Target: the fuzzy PD beats every other variant by at least 3 points on '
+                  'the mean: ' + ', '.join(f'{n} {m:+.1f}' for n, m in margins.items())
+                  + f': {_mark(ok)}.']
+    lines += ['', cost_terms_markdown({n: r['terms'] for n, r in rows.items()})]
+    return '\n'.join(lines) + '\n'
 
 
 # --------------------------------------------------------------------------------- figures

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
@@ -26,11 +26,12 @@ from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_lab.objective import (
     EVENT_NAMES,
     PAPER_REDUCTIONS,
-    case_cost,
     final_shift_m,
     never_worse_violations,
     reductions,
+    suite_cost_terms,
 )
+from boomstab_sim.core.metrics import command_events, end_stop_flags
 from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.run_record import RunRecord, summary_metrics
 from boomstab_sim.core.scenario import Scenario, load_scenario, paper_scenario_path, scenario_dir
@@ -103,6 +104,9 @@ class Knobs:
             estimator file's.
         correction_limit: Largest |correction| (valve fraction), (0, 2].
         correction_lowpass_rad_s: First-order low-pass on the correction (rad/s, 0 = none).
+        gate_enabled, gate_extend_delay_s, gate_retract_delay_s, gate_fade_s,
+        gate_ring_threshold_m, gate_stop_max_s: The correction's gate
+            (``boomstab_controller.core.gate``); None: the controller file's value.
     """
 
     mode: str
@@ -120,6 +124,17 @@ class Knobs:
     highpass_cutoff_rad_s: float | None = None
     correction_limit: float = 1.0
     correction_lowpass_rad_s: float = 0.0
+    gate_enabled: bool | None = None
+    gate_extend_delay_s: float | None = None
+    gate_retract_delay_s: float | None = None
+    gate_fade_s: float | None = None
+    gate_ring_threshold_m: float | None = None
+    gate_stop_max_s: float | None = None
+
+    def gate_changes(self) -> dict[str, Any]:
+        """The gate fields this candidate sets (the rest are the controller file's)."""
+        return {name: getattr(self, name) for name in _GATE_FIELDS
+                if getattr(self, name) is not None}
 
     def __post_init__(self) -> None:
         if self.mode not in ('off', 'pd', 'fuzzy_pd', 'pressure_feedback'):
@@ -135,6 +150,10 @@ class Knobs:
             raise ValueError('x_norm_scale, dx_norm_scale: must be in (0, 100]')
         if not self.pf_corner_rad_s > 0.0:
             raise ValueError('pf_corner_rad_s: must be > 0')
+        for name in _GATE_FIELDS[1:]:
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'{name}: must be finite and >= 0')
 
     def short(self) -> str:
         """A one-line description for tables."""
@@ -145,6 +164,12 @@ class Knobs:
             common += f' lim={self.correction_limit:.2f}'
         if self.correction_lowpass_rad_s > 0.0:
             common += f' lp={self.correction_lowpass_rad_s:.0f}'
+        if self.gate_enabled is False:
+            common += ' ungated'
+        elif self.gate_changes():
+            common += (f' gate {1e3 * (self.gate_retract_delay_s or 0.0):.0f}ms/'
+                       f'{1e3 * (self.gate_ring_threshold_m or 0.0):.2f}mm/'
+                       f'{self.gate_stop_max_s or 0.0:.2f}s')
         if self.mode == 'pd':
             return f'pd kp={self.kp_fixed:.4g} kd={self.kd_fixed:.4g} {common}'
         if self.mode == 'fuzzy_pd':
@@ -157,6 +182,10 @@ class Knobs:
         return f'off {common}'
 
 
+_GATE_FIELDS: Final = ('gate_enabled', 'gate_extend_delay_s', 'gate_retract_delay_s',
+                       'gate_fade_s', 'gate_ring_threshold_m', 'gate_stop_max_s')
+
+
 def off_knobs(knobs: Knobs) -> Knobs:
     """The conventional machine a candidate is compared with: same operator mapping, filter."""
     return Knobs(mode='off', command_headroom=knobs.command_headroom,
@@ -164,7 +193,9 @@ def off_knobs(knobs: Knobs) -> Knobs:
 
 
 def _off_key(knobs: Knobs) -> tuple[float, float | None]:
-    return (knobs.command_headroom, knobs.highpass_cutoff_rad_s)
+    # The off run's plant sees only the mapped operator command: the estimator's high-pass
+    # changes none of off's summary, so candidates that differ only in it share their off runs.
+    return (knobs.command_headroom, None)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -225,7 +256,8 @@ class LoopSetup:
                      pf_gain_per_pa=c.pressure_feedback_gain,
                      pf_corner_rad_s=c.pressure_feedback_corner_rad_s,
                      command_headroom=c.command_headroom, correction_limit=c.correction_limit,
-                     correction_lowpass_rad_s=c.correction_lowpass_rad_s)
+                     correction_lowpass_rad_s=c.correction_lowpass_rad_s,
+                     **{name: getattr(c, name) for name in _GATE_FIELDS})
 
 
 def estimator_params_for(base: EstimatorParams, knobs: Knobs) -> EstimatorParams:
@@ -249,7 +281,7 @@ def controller_params_for(base: ControllerParams, knobs: Knobs) -> ControllerPar
         pressure_feedback_gain=knobs.pf_gain_per_pa,
         pressure_feedback_corner_rad_s=knobs.pf_corner_rad_s,
         command_headroom=knobs.command_headroom, correction_limit=knobs.correction_limit,
-        correction_lowpass_rad_s=knobs.correction_lowpass_rad_s)
+        correction_lowpass_rad_s=knobs.correction_lowpass_rad_s, **knobs.gate_changes())
 
 
 def run_knobs(setup: LoopSetup, knobs: Knobs, *, scenario: Scenario | None = None,
@@ -270,7 +302,10 @@ def run_knobs(setup: LoopSetup, knobs: Knobs, *, scenario: Scenario | None = Non
 
 
 def run_summary(record: RunRecord, *, mode: str, command_headroom: float) -> dict[str, Any]:
-    """``summary_metrics`` plus the controller's saturation and fallback counts.
+    """``summary_metrics`` plus end-stop flags and the controller's saturation and fallbacks.
+
+    Every event gets ``end_stop`` (``boomstab_sim.core.metrics.end_stop_flags`` on the true
+    position): a start or stop on an end stop, scored apart from Table 6 (:mod:`.objective`).
 
     ``unclipped_demand_max_abs`` is the largest ``|h u_operator + correction|`` before the
     controller clips it to the valve's range; ``saturated_fraction`` the fraction of samples
@@ -278,6 +313,13 @@ def run_summary(record: RunRecord, *, mode: str, command_headroom: float) -> dic
     operator alone drives the valve).
     """
     summary = summary_metrics(record, controller=mode)
+    scenario = record.scenario
+    events = command_events([step.t for step in scenario.command],
+                            [step.u for step in scenario.command])
+    flags = end_stop_flags(record.t, record['position'], events,
+                           stroke_m=record.plant_params.stroke_m)
+    for event, on_stop in zip(summary['events'], flags, strict=True):
+        event['end_stop'] = on_stop
     ctl = record.controller
     if ctl:
         demand = ctl['u_operator'] * command_headroom + ctl['correction']
@@ -299,6 +341,11 @@ class Evaluation:
     summaries: tuple[dict[str, Any], ...]
     off_summaries: tuple[dict[str, Any], ...]
     cost: float
+    terms: dict[str, float] = dataclasses.field(default_factory=dict)
+
+    def terms_text(self) -> str:
+        """The cost's terms (mean over the cases) on one line: ``name value, ...``."""
+        return ', '.join(f'{name} {value:+.2f}' for name, value in self.terms.items())
 
     @property
     def summary(self) -> dict[str, Any]:
@@ -359,7 +406,8 @@ def off_reference(setup: LoopSetup, knobs: Knobs) -> OffReference:
 def evaluate(setup: LoopSetup, knobs: Knobs, *, off: OffReference | None = None) -> Evaluation:
     """Run ``knobs`` on every case (and its ``off`` reference unless given) and score it.
 
-    The cost is the mean over the cases of :func:`.objective.case_cost`.
+    The cost is the mean over the cases of :func:`.objective.case_cost`; ``terms`` holds each
+    term of it (:func:`.objective.suite_cost_terms`).
     """
     ref = off if off is not None else off_reference(setup, knobs)
     if knobs.mode == 'off':
@@ -368,9 +416,9 @@ def evaluate(setup: LoopSetup, knobs: Knobs, *, off: OffReference | None = None)
         summaries = tuple(
             run_summary(run_knobs(setup, knobs, scenario=case), mode=knobs.mode,
                         command_headroom=knobs.command_headroom) for case in setup.cases)
-    cost = float(np.mean([case_cost(o, r) for o, r in zip(ref.summaries, summaries,
-                                                            strict=True)]))
-    return Evaluation(knobs=knobs, summaries=summaries, off_summaries=ref.summaries, cost=cost)
+    terms = suite_cost_terms(list(zip(ref.summaries, summaries, strict=True)))
+    return Evaluation(knobs=knobs, summaries=summaries, off_summaries=ref.summaries,
+                      cost=float(sum(terms.values())), terms=terms)
 
 
 def evaluate_point(args: tuple[LoopSetup, Knobs, OffReference]) -> Evaluation:
@@ -385,11 +433,18 @@ def off_point(args: tuple[LoopSetup, Knobs]) -> OffReference:
     return off_reference(setup, knobs)
 
 
-def map_jobs(function: Callable[[Any], Any], jobs: Sequence[Any], workers: int) -> list[Any]:
-    """``[function(job) for job in jobs]``, in a process pool when ``workers > 1``."""
+def map_jobs(function: Callable[[Any], Any], jobs: Sequence[Any], workers: int, *,
+             pool: Executor | None = None) -> list[Any]:
+    """``[function(job) for job in jobs]``, in a process pool when ``workers > 1``.
+
+    ``pool``: an open executor to use (a search keeps one for all its generations, so the
+    workers compile the plant once); otherwise a pool lives for this call only.
+    """
+    if pool is not None and workers > 1 and len(jobs) > 1:
+        return list(pool.map(function, jobs))
     if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-            return list(pool.map(function, jobs))
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as own:
+            return list(own.map(function, jobs))
     return [function(job) for job in jobs]
 
 

@@ -1,21 +1,30 @@
-"""The search for the controller's parameters: a deterministic, bounded, time-boxed compass.
+"""The search for the controller's parameters: CMA-ES (``cma``) until it converges.
 
-:func:`search` evaluates a coarse grid over signs and log-spaced magnitudes, then a compass
-(pattern) search from the best grid points that halves its step when no neighbour improves.
-The same function tunes every controlled mode; :func:`render_controller_file` writes the result
-as a ``controller_node`` parameter file with each value's source.
+:func:`search` runs the covariance matrix adaptation evolution strategy of the ``cma`` package
+(N. Hansen's reference implementation) on the box of a :class:`SearchSpace`, each dimension
+scaled to [0, 1] (log-scaled where its range spans decades), every generation's candidates
+evaluated on the existing :func:`~boomstab_lab.experiments.map_jobs` process pool. It stops
+where CMA-ES says it has converged (``tolfun``: the best costs of the recent generations within
+0.05 of each other, or ``tolx``: every coordinate's step below 1e-3 of its range), or at an
+optional evaluation cap, in which case the result says it did **not** converge. Every run
+records its convergence (the best cost against evaluations, per generation).
+The same function tunes every controlled mode and the ablations (:data:`VARIANTS`);
+:func:`render_controller_file` writes the result as a ``controller_node`` parameter file with
+each value's source.
 """
 
 from __future__ import annotations
 
-import itertools
 import logging
+import math
 import os
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from typing import Any, Final
 
-import numpy as np
+import cma
 
 from boomstab_controller.core import ControllerParams, load_controller_params
 from boomstab_lab.experiments import (
@@ -25,15 +34,19 @@ from boomstab_lab.experiments import (
     OffReference,
     evaluate_point,
     map_jobs,
-    off_key,
     off_point,
 )
 from boomstab_lab.objective import EVENT_NAMES
 
 __all__ = [
+    'CONVERGED_REASONS',
+    'VARIANTS',
+    'VARIANT_MODES',
+    'ConvergencePoint',
     'Dimension',
     'SearchResult',
     'SearchSpace',
+    'convergence_csv',
     'default_search_space',
     'default_workers',
     'render_controller_file',
@@ -42,42 +55,100 @@ __all__ = [
 
 _LOG = logging.getLogger(__name__)
 
+#: The searched variants: the three controllers of the report, and the fuzzy PD's ablations
+#: (the same gains held constant), each searched by the same CMA-ES on the same suite.
+VARIANTS: Final = {
+    'pd': 'fixed-gain PD',
+    'pressure_feedback': 'load-pressure feedback',
+    'fuzzy_pd': 'fuzzy PD (Tables 3-4 schedule both gains)',
+    'fuzzy_kp_constant': 'fuzzy PD, Kp held constant (kp_min = kp_max), Kd scheduled',
+    'fuzzy_kd_constant': 'fuzzy PD, Kd held constant (kd_min = kd_max), Kp scheduled',
+    'fuzzy_both_constant': 'fuzzy PD, both gains held constant (kp_min = kp_max, kd_min = '
+                           'kd_max)',
+}
+
+#: The controller mode each variant runs.
+VARIANT_MODES: Final = {variant: (variant if variant in ('pd', 'pressure_feedback')
+                                  else 'fuzzy_pd') for variant in VARIANTS}
+
+#: CMA-ES stop reasons that mean convergence (the ``cma`` package's names); anything else
+#: (``maxfevals``: the evaluation cap) is reported as not converged.
+CONVERGED_REASONS: Final = ('tolfun', 'tolx', 'tolfunhist', 'tolflatfitness', 'tolstagnation',
+                            'tolupsigma', 'tolconditioncov')
+_TOLFUN: Final = 0.05  # cost units: 0.1 % of mean reduction (0.5 per %), reasoning
+_TOLX: Final = 1e-3  # of each dimension's range: below any physical resolution, reasoning
+_SIGMA0: Final = 0.25  # initial step, fraction of each range (cma's advice: a quarter)
+
 
 @dataclass(frozen=True, kw_only=True)
 class Dimension:
-    """One searched knob: grid values (signs included), bounds and the initial compass step."""
+    """One searched knob: its bounds, where the search starts, and its scaling.
+
+    ``log``: searched on the logarithm of the value (both bounds > 0), for ranges that span
+    decades (normalisation scales).
+    """
 
     name: str
-    grid: tuple[float, ...]
     low: float
     high: float
-    step: float
+    start: float
+    log: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.low < self.high:
+            raise ValueError(f'{self.name}: low must be below high')
+        if not self.low <= self.start <= self.high:
+            raise ValueError(f'{self.name}: start must lie within [low, high]')
+        if self.log and not self.low > 0.0:
+            raise ValueError(f'{self.name}: a log-scaled dimension needs low > 0')
+
+    def to_unit(self, value: float) -> float:
+        """The value as a coordinate in [0, 1]."""
+        if self.log:
+            return math.log(value / self.low) / math.log(self.high / self.low)
+        return (value - self.low) / (self.high - self.low)
+
+    def from_unit(self, unit: float) -> float:
+        """The value of a coordinate (clipped to [0, 1])."""
+        u = min(1.0, max(0.0, float(unit)))
+        if self.log:
+            return float(self.low * (self.high / self.low) ** u)
+        return float(self.low + u * (self.high - self.low))
 
 
 @dataclass(frozen=True, kw_only=True)
 class SearchSpace:
-    """The dimensions for one mode and the fixed knobs they modify."""
+    """The dimensions of one variant and the fixed knobs they modify.
+
+    ``variant`` is a key of :data:`VARIANTS`; ``mode`` the controller mode it runs.
+    """
 
     mode: str
     dimensions: tuple[Dimension, ...]
     fixed: Mapping[str, float] = field(default_factory=dict)
+    variant: str = ''
 
     @staticmethod
     def point_of(knobs: Knobs) -> dict[str, float]:
         """The search coordinates of ``knobs`` (inverse of :meth:`knobs` for every mode)."""
-        return {'kp_fixed': knobs.kp_fixed, 'kd_fixed': knobs.kd_fixed,
-                'kp_max': knobs.kp_max, 'kd_max': knobs.kd_max,
-                'kp_ratio': knobs.kp_min / knobs.kp_max if knobs.kp_max else 0.0,
-                'kd_ratio': knobs.kd_min / knobs.kd_max if knobs.kd_max else 0.0,
-                'x_norm_scale': knobs.x_norm_scale, 'dx_norm_scale': knobs.dx_norm_scale,
-                'pf_gain_per_bar': 1e5 * knobs.pf_gain_per_pa,
-                'pf_corner_rad_s': knobs.pf_corner_rad_s,
-                'correction_limit': knobs.correction_limit,
-                'correction_lowpass_rad_s': knobs.correction_lowpass_rad_s}
+        point = {'kp_fixed': knobs.kp_fixed, 'kd_fixed': knobs.kd_fixed,
+                 'kp_max': knobs.kp_max, 'kd_max': knobs.kd_max,
+                 'kp_ratio': knobs.kp_min / knobs.kp_max if knobs.kp_max else 0.0,
+                 'kd_ratio': knobs.kd_min / knobs.kd_max if knobs.kd_max else 0.0,
+                 'x_norm_scale': knobs.x_norm_scale, 'dx_norm_scale': knobs.dx_norm_scale,
+                 'pf_gain_per_bar': 1e5 * knobs.pf_gain_per_pa,
+                 'pf_corner_rad_s': knobs.pf_corner_rad_s,
+                 'correction_limit': knobs.correction_limit,
+                 'correction_lowpass_rad_s': knobs.correction_lowpass_rad_s}
+        if knobs.highpass_cutoff_rad_s is not None:
+            point['highpass_cutoff_rad_s'] = knobs.highpass_cutoff_rad_s
+        point.update({k: float(v) for k, v in knobs.gate_changes().items()
+                      if k != 'gate_enabled'})
+        return point
 
     def knobs(self, values: Mapping[str, float]) -> Knobs:
         """Turn a point into :class:`Knobs` (fuzzy ranges: ``*_ratio`` = min / max)."""
-        merged: dict[str, float] = {**self.fixed, **values}
+        merged: dict[str, Any] = {**self.fixed, **values}
         if self.mode == 'fuzzy_pd':
             kp_max = merged.pop('kp_max', 0.0)
             kd_max = merged.pop('kd_max', 0.0)
@@ -89,174 +160,205 @@ class SearchSpace:
             merged['pf_gain_per_pa'] = merged.pop('pf_gain_per_bar') / 1e5
         return Knobs(mode=self.mode, **merged)
 
+    def start_point(self) -> dict[str, float]:
+        """Every dimension at its start."""
+        return {d.name: d.start for d in self.dimensions}
 
-def default_search_space(mode: str, *, base: Knobs | None = None) -> SearchSpace:
-    """The documented search ranges (docs/tuning.md) for one controlled mode.
 
-    Grid: both signs of the gains (the authority experiments decide the sign), log-spaced
-    magnitudes; the compass then moves every dimension inside its bounds. The machine (operator
-    mapping, estimator high-pass) is the parameter files' and is not searched: ``base`` (the
-    shipped knobs) supplies it and the correction limit, identical for every mode.
+def _gate_dimensions(base: Knobs) -> tuple[Dimension, ...]:
+    """The gate (boomstab_controller.core.gate), started at the controller file's values."""
+    def start(value: float | None, low: float, high: float) -> float:
+        return min(high, max(low, value if value is not None else low))
+
+    return (
+        Dimension(name='gate_extend_delay_s', low=0.0, high=0.2,
+                  start=start(base.gate_extend_delay_s, 0.0, 0.2)),
+        Dimension(name='gate_retract_delay_s', low=0.0, high=0.4,
+                  start=start(base.gate_retract_delay_s, 0.0, 0.4)),
+        Dimension(name='gate_fade_s', low=0.005, high=0.2,
+                  start=start(base.gate_fade_s, 0.005, 0.2)),
+        Dimension(name='gate_ring_threshold_m', low=0.0, high=2e-3,
+                  start=start(base.gate_ring_threshold_m, 0.0, 2e-3)),
+        Dimension(name='gate_stop_max_s', low=0.1, high=2.0,
+                  start=start(base.gate_stop_max_s, 0.1, 2.0)),
+    )
+
+
+def default_search_space(variant: str, *, base: Knobs | None = None,
+                         highpass_start_rad_s: float = 20.0) -> SearchSpace:
+    """The documented search box (docs/tuning.md) for one variant of :data:`VARIANTS`.
+
+    Every variant searches its gains, the estimator's high-pass corner (20-80 rad/s: below 20
+    the position drifts 18-46 mm, issue 19) and the gate; the fuzzy ones also the scheduler's
+    input scales (0.25-8, log) and, unless held constant, the ratio ``k_min / k_max`` of each
+    gain range (0-1). Gains: Kp -1000..+200 1/m and Kd -10..+5 s/m (both signs: the sign is
+    the search's to find; above |Kp| 700 1/m the corrections ratchet pressure into the trapped
+    chambers, issue 19), load-pressure feedback -0.5..+0.5 per bar, corner 2-300 rad/s. The
+    machine (operator mapping, correction limit and low-pass) is the parameter files' and is
+    not searched: ``base`` (the shipped knobs) supplies it, identical for every variant.
     """
+    if variant not in VARIANTS:
+        raise ValueError(f'variant: must be one of {", ".join(VARIANTS)}, got {variant!r}')
     ref = base if base is not None else Knobs(mode='off')
-    fixed = {'command_headroom': ref.command_headroom, 'correction_limit': ref.correction_limit,
-             'correction_lowpass_rad_s': ref.correction_lowpass_rad_s}
+    fixed: dict[str, Any] = {'command_headroom': ref.command_headroom,
+                             'correction_limit': ref.correction_limit,
+                             'correction_lowpass_rad_s': ref.correction_lowpass_rad_s,
+                             'gate_enabled': True}
+    hp = (Dimension(name='highpass_cutoff_rad_s', low=20.0, high=80.0,
+                    start=min(80.0, max(20.0, highpass_start_rad_s))),)
+    gate = _gate_dimensions(ref)
+    kp_start = min(200.0, max(-1000.0, ref.kp_max or -100.0))
+    kd_start = min(5.0, max(-10.0, ref.kd_max or -1.0))
     gains: tuple[Dimension, ...]
-    if mode == 'pd':
-        gains = (
-            Dimension(name='kd_fixed', grid=(-6.0, -3.0, -1.5, 3.0), low=-40.0, high=40.0,
-                      step=1.0),
-            Dimension(name='kp_fixed', grid=(-200.0, -100.0, 50.0), low=-800.0, high=800.0,
-                      step=50.0),
-        )
-    elif mode == 'fuzzy_pd':
-        gains = (
-            Dimension(name='kd_max', grid=(-6.0, -3.0, -1.5, 3.0), low=-40.0, high=40.0,
-                      step=1.0),
-            Dimension(name='kp_max', grid=(-200.0, -100.0, 50.0), low=-800.0, high=800.0,
-                      step=50.0),
-            Dimension(name='kd_ratio', grid=(0.5,), low=0.0, high=1.0, step=0.25),
-            Dimension(name='kp_ratio', grid=(0.5,), low=0.0, high=1.0, step=0.25),
-            Dimension(name='x_norm_scale', grid=(1.0,), low=0.25, high=8.0, step=1.0),
-            Dimension(name='dx_norm_scale', grid=(1.0,), low=0.25, high=8.0, step=1.0),
-        )
-    elif mode == 'pressure_feedback':
-        gains = (
-            Dimension(name='pf_gain_per_bar', grid=(-0.06, -0.03, -0.01, 0.03), low=-0.5,
-                      high=0.5, step=0.01),
-            Dimension(name='pf_corner_rad_s', grid=(20.0, 50.0, 100.0), low=2.0, high=300.0,
-                      step=20.0),
-        )
+    mode = VARIANT_MODES[variant]
+    if variant == 'pd':
+        gains = (Dimension(name='kp_fixed', low=-1000.0, high=200.0,
+                           start=min(200.0, max(-1000.0, ref.kp_fixed))),
+                 Dimension(name='kd_fixed', low=-10.0, high=5.0,
+                           start=min(5.0, max(-10.0, ref.kd_fixed))))
+    elif variant == 'pressure_feedback':
+        gains = (Dimension(name='pf_gain_per_bar', low=-0.5, high=0.5,
+                           start=min(0.5, max(-0.5, 1e5 * ref.pf_gain_per_pa))),
+                 Dimension(name='pf_corner_rad_s', low=2.0, high=300.0,
+                           start=min(300.0, max(2.0, ref.pf_corner_rad_s)), log=True))
     else:
-        raise ValueError(f'mode: the search tunes pd, fuzzy_pd or pressure_feedback, got '
-                         f'{mode!r}')
-    return SearchSpace(mode=mode, dimensions=gains, fixed=fixed)
+        kp_ratio = ref.kp_min / ref.kp_max if ref.kp_max else 0.5
+        kd_ratio = ref.kd_min / ref.kd_max if ref.kd_max else 0.5
+        gains = (Dimension(name='kp_max', low=-1000.0, high=200.0, start=kp_start),
+                 Dimension(name='kd_max', low=-10.0, high=5.0, start=kd_start))
+        if variant in ('fuzzy_pd', 'fuzzy_kd_constant'):
+            gains += (Dimension(name='kp_ratio', low=0.0, high=1.0,
+                                start=min(1.0, max(0.0, kp_ratio))),)
+        else:
+            fixed['kp_ratio'] = 1.0
+        if variant in ('fuzzy_pd', 'fuzzy_kp_constant'):
+            gains += (Dimension(name='kd_ratio', low=0.0, high=1.0,
+                                start=min(1.0, max(0.0, kd_ratio))),)
+        else:
+            fixed['kd_ratio'] = 1.0
+        if variant != 'fuzzy_both_constant':  # constant gains: the scales change nothing
+            gains += (Dimension(name='x_norm_scale', low=0.25, high=8.0, log=True,
+                                start=min(8.0, max(0.25, ref.x_norm_scale))),
+                      Dimension(name='dx_norm_scale', low=0.25, high=8.0, log=True,
+                                start=min(8.0, max(0.25, ref.dx_norm_scale))))
+    return SearchSpace(mode=mode, dimensions=gains + hp + gate, fixed=fixed, variant=variant)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConvergencePoint:
+    """One generation: evaluations so far, the best cost so far and this generation's."""
+
+    generation: int
+    evaluations: int
+    best_cost: float
+    generation_best_cost: float
+    sigma: float
 
 
 @dataclass(frozen=True, kw_only=True)
 class SearchResult:
-    """The best candidate and everything evaluated on the way (in evaluation order)."""
+    """The best candidate, everything evaluated (in order) and the convergence record.
+
+    ``converged``: CMA-ES stopped by one of :data:`CONVERGED_REASONS`; ``stop_reasons`` what
+    stopped it (an evaluation cap reads ``maxfevals``: not converged).
+    """
 
     mode: str
+    variant: str
     best: Evaluation
     history: tuple[Evaluation, ...]
+    convergence: tuple[ConvergencePoint, ...]
     elapsed_s: float
-    stopped_by_time: bool
+    converged: bool
+    stop_reasons: tuple[str, ...]
 
 
-def _valid(space: SearchSpace, values: Mapping[str, float]) -> bool:
-    try:
-        space.knobs(values)
-    except ValueError:
-        return False
-    return True
-
-
-def search(setup: LoopSetup, space: SearchSpace, *, time_budget_s: float = 600.0,
-           workers: int = 1, refine_from: int = 2, min_step_fraction: float = 0.125,
-           starts: Sequence[Mapping[str, float]] = (), use_grid: bool = True,
+def search(setup: LoopSetup, space: SearchSpace, *, workers: int = 1,
+           max_evaluations: int | None = None, popsize: int | None = None, seed: int = 19,
+           starts: Sequence[Mapping[str, float]] = (),
            log: Callable[[str], None] | None = None) -> SearchResult:
-    """Grid, then compass refinement of the best ``refine_from`` grid points, within a time box.
+    """CMA-ES on the unit box of ``space`` until it converges (or ``max_evaluations``).
 
-    Deterministic: the grid is the Cartesian product of every dimension's ``grid`` values in
-    order; the refinement tries +-step on each dimension in order, moves to the best improving
-    neighbour, and halves every step when none improves, down to ``min_step_fraction`` of the
-    initial step. The time box is checked between batches; the best point so far is returned.
+    Deterministic for a given ``seed`` and ``popsize`` (cma's own random numbers, seeded).
+    The mean starts at the first of ``starts`` (a previous best; missing dimensions take their
+    start, values are clipped to the bounds) or at the dimensions' starts; the given starts
+    are evaluated first and compete for the best.
 
     Args:
-        setup: Scenario and base parameters.
+        setup: Scenario or suite and base parameters.
         space: The dimensions and fixed knobs.
-        time_budget_s: Wall-clock budget (s).
-        workers: Processes for evaluating a batch (1 = in this process).
-        refine_from: How many of the best grid points start a refinement.
-        min_step_fraction: Refinement stops when the steps have shrunk to this fraction.
-        starts: Points evaluated before the grid (e.g. the previous best); they compete with
-            the grid points for the refinement starts. Missing dimensions take the first grid
-            value, values are clipped to the bounds.
-        use_grid: False skips the grid: only ``starts`` are evaluated and refined (a warm
-            re-tune after a small change of the plant).
-        log: Called with one line per evaluation (e.g. ``print``).
+        workers: Processes evaluating a generation (1 = in this process); one pool for the
+            whole run.
+        max_evaluations: Stop after this many evaluations (the result is then not
+            converged); None: only CMA-ES's own convergence stops it.
+        popsize: Candidates per generation; None: cma's default ``4 + 3 ln(n)``.
+        seed: cma's random seed.
+        starts: Points to start from (e.g. the previous best).
+        log: Called with one line per evaluation and per generation (e.g. ``print``).
     """
     started = time.monotonic()
-    history: list[Evaluation] = []
-    seen: dict[tuple[tuple[str, float], ...], Evaluation] = {}
-    offs: dict[tuple[float, float | None], OffReference] = {}
     say = log if log is not None else _LOG.info
-    timed_out = False
+    dims = space.dimensions
+    points = [{d.name: float(min(d.high, max(d.low, start.get(d.name, d.start)))) for d in dims}
+              for start in starts] or [space.start_point()]
+    x0 = [d.to_unit(points[0][d.name]) for d in dims]
+    options: dict[str, Any] = {'bounds': [0.0, 1.0], 'seed': seed, 'tolfun': _TOLFUN,
+                               'tolx': _TOLX, 'verbose': -9}
+    if popsize is not None:
+        options['popsize'] = popsize
+    if max_evaluations is not None:
+        options['maxfevals'] = max_evaluations
+    strategy = cma.CMAEvolutionStrategy(x0, _SIGMA0, options)
+    history: list[Evaluation] = []
+    convergence: list[ConvergencePoint] = []
+    base_knobs = space.knobs(points[0])
+    pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+    try:
+        off: OffReference = map_jobs(off_point, [(setup, base_knobs)], 1)[0]
 
-    def key_of(values: Mapping[str, float]) -> tuple[tuple[str, float], ...]:
-        return tuple(sorted((k, round(v, 9)) for k, v in values.items()))
+        def run(units: Sequence[Sequence[float]]) -> list[Evaluation]:
+            knobs = [space.knobs({d.name: d.from_unit(u) for d, u in zip(dims, unit,
+                                                                          strict=True)})
+                     for unit in units]
+            results = map_jobs(evaluate_point, [(setup, k, off) for k in knobs], workers,
+                               pool=pool)
+            for result in results:
+                history.append(result)
+                say(f'[{time.monotonic() - started:6.0f} s] {result.row()}')
+            return results
 
-    def run_batch(points: Sequence[dict[str, float]]) -> list[Evaluation]:
-        nonlocal timed_out
-        todo = [p for p in points if key_of(p) not in seen and _valid(space, p)]
-        todo = list({key_of(p): p for p in todo}.values())
-        if time.monotonic() - started > time_budget_s:
-            timed_out = True
-            return [seen[key_of(p)] for p in points if key_of(p) in seen]
-        candidates = [space.knobs(p) for p in todo]
-        missing = list({off_key(k): k for k in candidates if off_key(k) not in offs}.items())
-        for (ref_key, _), ref in zip(missing, map_jobs(off_point, [(setup, k) for _, k in missing],
-                                                   workers), strict=True):
-            offs[ref_key] = ref
-        jobs = [(setup, k, offs[off_key(k)]) for k in candidates]
-        results = map_jobs(evaluate_point, jobs, workers)
-        for point, result in zip(todo, results, strict=True):
-            seen[key_of(point)] = result
-            history.append(result)
-            say(f'[{time.monotonic() - started:6.0f} s] {result.row()}')
-        return [seen[key_of(p)] for p in points if key_of(p) in seen]
-
-    names = [d.name for d in space.dimensions]
-    seeds = [{d.name: float(np.clip(start.get(d.name, d.grid[0]), d.low, d.high))
-              for d in space.dimensions} for start in starts]
-    grid = seeds + ([dict(zip(names, combo, strict=True))
-                     for combo in itertools.product(*(d.grid for d in space.dimensions))]
-                    if use_grid or not seeds else [])
-    # Evaluate the grid in chunks so the time box is honoured within it too.
-    chunk = max(workers, 1) * 2
-    for start in range(0, len(grid), chunk):
-        run_batch(grid[start:start + chunk])
-        if timed_out:
-            break
-    ranked = sorted(((seen[key_of(p)], p) for p in grid if key_of(p) in seen),
-                    key=lambda item: item[0].cost)
-    ranked = list({key_of(p): (e, p) for e, p in ranked}.values())
-    for _, start_point in ranked[:refine_from]:
-        if timed_out:
-            break
-        _compass(space, dict(start_point), seen=seen, key_of=key_of, run_batch=run_batch,
-                 timed_out=lambda: timed_out, min_step_fraction=min_step_fraction)
-    best = min(history, key=lambda e: e.cost)
-    return SearchResult(mode=space.mode, best=best, history=tuple(history),
-                        elapsed_s=time.monotonic() - started, stopped_by_time=timed_out)
+        if starts:  # the starting points themselves compete for the best
+            run([[d.to_unit(p[d.name]) for d in dims] for p in points])
+        while not strategy.stop():
+            units = strategy.ask()
+            results = run(units)
+            strategy.tell(units, [r.cost for r in results])
+            best = min(history, key=lambda e: e.cost)
+            point = ConvergencePoint(
+                generation=len(convergence) + 1, evaluations=len(history),
+                best_cost=best.cost, generation_best_cost=min(r.cost for r in results),
+                sigma=float(strategy.sigma))
+            convergence.append(point)
+            say(f'generation {point.generation}: {point.evaluations} evaluations, best cost '
+                f'{point.best_cost:.3f} (this generation {point.generation_best_cost:.3f}), '
+                f'sigma {point.sigma:.3g}')
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    reasons = tuple(sorted(strategy.stop()))
+    return SearchResult(mode=space.mode, variant=space.variant or space.mode,
+                        best=min(history, key=lambda e: e.cost), history=tuple(history),
+                        convergence=tuple(convergence), elapsed_s=time.monotonic() - started,
+                        converged=any(r in CONVERGED_REASONS for r in reasons),
+                        stop_reasons=reasons)
 
 
-def _compass(space: SearchSpace, point: dict[str, float], *,
-             seen: Mapping[tuple[tuple[str, float], ...], Evaluation],
-             key_of: Callable[[Mapping[str, float]], tuple[tuple[str, float], ...]],
-             run_batch: Callable[[Sequence[dict[str, float]]], list[Evaluation]],
-             timed_out: Callable[[], bool], min_step_fraction: float) -> None:
-    steps = {d.name: d.step for d in space.dimensions}
-    dims = {d.name: d for d in space.dimensions}
-    current = seen[key_of(point)]
-    while not timed_out():
-        neighbours = []
-        for name, dim in dims.items():
-            for sign in (1.0, -1.0):
-                value = float(np.clip(point[name] + sign * steps[name], dim.low, dim.high))
-                if value != point[name]:
-                    neighbours.append({**point, name: value})
-        results = run_batch(neighbours)
-        better = [r for r in results if r.cost < current.cost - 1e-9]
-        if better:
-            best = min(better, key=lambda r: r.cost)
-            point = next(p for p in neighbours if key_of(p) in seen and seen[key_of(p)] is best)
-            current = best
-            continue
-        if all(steps[n] <= dims[n].step * min_step_fraction + 1e-12 for n in dims):
-            return
-        steps = {n: s / 2.0 for n, s in steps.items()}
+def convergence_csv(result: SearchResult) -> str:
+    """The convergence record as CSV: one row per generation."""
+    rows = ['generation,evaluations,best_cost,generation_best_cost,sigma']
+    rows += [f'{p.generation},{p.evaluations},{p.best_cost:.6g},{p.generation_best_cost:.6g},'
+             f'{p.sigma:.6g}' for p in result.convergence]
+    return '\n'.join(rows) + '\n'
 
 
 # ---------------------------------------------------------------------------------- output
@@ -354,8 +456,36 @@ def render_controller_file(best: Mapping[str, Evaluation], *, provenance: Iterab
         '(transducer noise)',
         f'    stale_timeout_s: {_fmt(params.stale_timeout_s)}  # s ; inputs older/newer than '
         'this fall back. Source: reasoning: 5 control periods of 1 ms (not searched)',
+        *_gate_lines(knobs.get(shipped_mode), params, source(shipped_mode)),
     ]
     return '\n'.join(lines) + '\n'
+
+
+_GATE_UNITS: Final = {
+    'gate_extend_delay_s': 's ; gate shut this long into an extension',
+    'gate_retract_delay_s': 's ; gate shut this long into a retraction',
+    'gate_fade_s': "s ; the gate's gain 0 -> 1 or back (bumpless)",
+    'gate_ring_threshold_m': 'm ; in a stop the gate shuts once the |x_error| envelope is '
+                             'below this',
+    'gate_stop_max_s': 's ; in a stop the gate shuts at the latest this long after it',
+}
+
+
+def _gate_lines(knobs: Knobs | None, params: ControllerParams, source: str) -> list[str]:
+    """The gate's lines of the file: the shipped mode's searched gate (one for every mode)."""
+    changes = knobs.gate_changes() if knobs is not None else {}
+    enabled = bool(changes.get('gate_enabled', params.gate_enabled))
+    lines = [f'    gate_enabled: {"true" if enabled else "false"}  # - ; gate the correction by '
+             "the estimator's mode and x_error (core/gate.py), every mode. Source: issue 19, "
+             'docs/controller.md (The gate)']
+    for name, unit in _GATE_UNITS.items():
+        value = changes.get(name, getattr(params, name))
+        where = source if name in changes else 'not searched here (kept from the previous file)'
+        lines.append(f'    {name}: {_fmt(float(value))}  # {unit}. Source: {where}')
+    lines.append(f'    gate_envelope_time_s: {_fmt(params.gate_envelope_time_s)}  # s ; decay '
+                 "time of the |x_error| envelope's peak hold. Source: reasoning: holds a peak "
+                 'across a half period (31 ms) of the ~100 rad/s boom mode (not searched)')
+    return lines
 
 
 def default_workers() -> int:

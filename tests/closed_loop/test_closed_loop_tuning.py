@@ -19,12 +19,26 @@ from boomstab_lab.experiments import (
     suite_paths,
 )
 from boomstab_lab.objective import (
+    COST_TERMS,
     FINAL_SHIFT_LIMIT_M,
+    OVERSHOOT_FLOOR_PCT,
     PAPER_REDUCTIONS,
+    SETTLING_FLOOR_S,
     case_cost,
+    case_cost_terms,
+    end_stop_events,
     never_worse_violations,
+    reductions,
+    scored_events,
 )
-from boomstab_lab.search import Dimension, SearchSpace, search
+from boomstab_lab.search import (
+    VARIANTS,
+    Dimension,
+    SearchSpace,
+    convergence_csv,
+    default_search_space,
+    search,
+)
 
 EXTEND = """name: extend_only
 duration_s: 1.6
@@ -104,7 +118,7 @@ def test_case_cost_rewards_reductions_and_penalises_limits() -> None:
 def test_never_worse_flags_each_event_beyond_two_percent() -> None:
     off = _summary([50, 40, 70, 30], [0.4, 0.7, 0.6, 0.6])
     assert never_worse_violations(off, off) == []
-    # 2 % relative (plus the metric's resolution) is allowed, more is not.
+    # 2 % relative (and at least the floors: 1 point, 20 ms) is allowed, more is not.
     slightly = _summary([50.9, 40.8, 71.4, 30.6], [0.407, 0.713, 0.611, 0.611])
     assert never_worse_violations(off, slightly) == []
     worse = _summary([52, 40, 70, 30], [0.4, 0.7, 0.6, 0.65])
@@ -115,21 +129,78 @@ def test_never_worse_flags_each_event_beyond_two_percent() -> None:
     assert case_cost(off, worse) > case_cost(off, slightly)
 
 
-def test_search_refines_the_grid_and_returns_its_best(setup: LoopSetup) -> None:
-    """Grid (0, -2), then compass steps of 2 and 1 inside [-2, 0]: at most 3 candidates."""
-    space = SearchSpace(mode='pd', dimensions=(
-        Dimension(name='kd_fixed', grid=(0.0, -2.0), low=-2.0, high=0.0, step=2.0),),
+def test_floors_make_small_differences_equal() -> None:
+    """Below 1 point of overshoot or 20 ms of settling a difference is none (never-worse and
+    the reductions); above them the relative reading holds."""
+    assert (OVERSHOOT_FLOOR_PCT, SETTLING_FLOOR_S) == (1.0, 0.020)
+    off = _summary([0.0, 1.4, 70, 30], [0.4, 0.039, 0.6, 0.6])
+    small = _summary([0.2, 2.3, 70, 30], [0.4, 0.058, 0.6, 0.6])
+    assert never_worse_violations(off, small) == []
+    assert reductions(off, small)['extend_start'] == (0.0, 0.0)
+    assert reductions(off, small)['extend_stop'] == (0.0, 0.0)
+    big = _summary([1.2, 4.2, 70, 30], [0.4, 0.096, 0.6, 0.6])
+    found = never_worse_violations(off, big)
+    assert [text.split(':')[1].split()[0] for text in found] == ['overshoot', 'overshoot',
+                                                                 'settling']
+    assert reductions(off, big)['extend_stop'][1] == pytest.approx(100 * (0.039 - 0.096)
+                                                                   / 0.039)
+
+
+def test_end_stop_events_are_scored_apart() -> None:
+    """A stop on an end stop leaves Table 6 and costs 1 per bar of P1 added there."""
+    off = _summary([50, 40, 70, 30], [0.4, 0.7, 0.6, 0.6])
+    for event in off['events']:  # type: ignore[attr-defined]
+        event.update(p_final_pa=40e5, overshoot_level_pct=10.0)
+    off['events'][3]['end_stop'] = True  # type: ignore[index]
+    run = json.loads(json.dumps(off))
+    run['events'][3].update(settling_time_s=0.174, p_final_pa=75e5)
+    assert [e.name for e in scored_events(off, run)] == ['extend_start', 'extend_stop',
+                                                         'retract_start']
+    assert never_worse_violations(off, run) == []
+    (stop,) = end_stop_events(off, run)
+    # 35 bar of level shift (less the 1 bar floor) and 7.5 - 4 bar more swing (less 1 bar).
+    assert stop.added_pa == pytest.approx(34e5 + 2.5e5)
+    terms = case_cost_terms(off, run)
+    assert tuple(terms) == COST_TERMS
+    assert terms['end_stop'] == pytest.approx(36.5)
+    assert case_cost(off, run) == pytest.approx(sum(terms.values()))
+    assert case_cost(off, off) == pytest.approx(case_cost(off, run) - 36.5)
+
+
+def test_search_is_cma_es_and_reports_its_convergence(setup: LoopSetup) -> None:
+    """A capped search: every generation recorded, the best is the least cost, and a search
+    stopped by its evaluation cap says it did not converge."""
+    space = SearchSpace(mode='pd', variant='pd', dimensions=(
+        Dimension(name='kd_fixed', low=-4.0, high=0.0, start=0.0),
+        Dimension(name='kp_fixed', low=-400.0, high=0.0, start=0.0)),
         fixed={'command_headroom': 1.0})
-    result = search(setup, space, min_step_fraction=0.5, log=lambda _: None)
-    tried = [e.knobs.kd_fixed for e in result.history]
-    assert tried[:2] == [0.0, -2.0]
-    assert set(tried) <= {0.0, -1.0, -2.0} and len(tried) == len(set(tried))
+    result = search(setup, space, max_evaluations=4, popsize=2, log=lambda _: None)
+    assert result.history[0].knobs.mode == 'pd'
+    assert len(result.history) >= 4
     assert result.best.cost == min(e.cost for e in result.history)
-    zero = result.history[0]
-    assert zero.reductions()['extend_start'] == (0.0, 0.0)  # no gain = the off run
-    assert result.best.knobs.kd_fixed != 0.0
-    assert result.best.cost < zero.cost
-    assert not result.stopped_by_time
+    assert [p.evaluations for p in result.convergence] == [2 * (i + 1) for i in
+                                                          range(len(result.convergence))]
+    best_so_far = [p.best_cost for p in result.convergence]
+    assert best_so_far == sorted(best_so_far, reverse=True)
+    assert not result.converged and 'maxfevals' in result.stop_reasons
+    assert convergence_csv(result).splitlines()[0].startswith('generation,evaluations,best')
+    tried = {(e.knobs.kd_fixed, e.knobs.kp_fixed) for e in result.history}
+    assert len(tried) == len(result.history)  # CMA-ES samples, no grid
+
+
+def test_search_space_covers_gains_scales_highpass_and_gate() -> None:
+    names = {d.name for d in default_search_space('fuzzy_pd').dimensions}
+    assert {'kp_max', 'kd_max', 'kp_ratio', 'kd_ratio', 'x_norm_scale', 'dx_norm_scale',
+            'highpass_cutoff_rad_s', 'gate_retract_delay_s', 'gate_ring_threshold_m',
+            'gate_stop_max_s'} <= names
+    kp_constant = default_search_space('fuzzy_kp_constant')
+    assert 'kp_ratio' not in {d.name for d in kp_constant.dimensions}
+    knobs = kp_constant.knobs(kp_constant.start_point())
+    assert knobs.kp_min == knobs.kp_max
+    both = default_search_space('fuzzy_both_constant').knobs(
+        default_search_space('fuzzy_both_constant').start_point())
+    assert (both.kp_min, both.kd_min) == (both.kp_max, both.kd_max)
+    assert set(VARIANTS) >= {'pd', 'pressure_feedback', 'fuzzy_pd', 'fuzzy_kd_constant'}
 
 
 def test_evaluate_off_reference_is_on_the_same_valve(setup: LoopSetup) -> None:
@@ -147,8 +218,8 @@ def test_tune_command_writes_loadable_files(tmp_path: Path, setup: LoopSetup,
                                             capsys: pytest.CaptureFixture[str]) -> None:
     scenario = Path(str(setup.scenario.source))
     out = tmp_path / 'tune'
-    assert main(['tune', '--quick', '--budget-s', '1', '--scenario', str(scenario),
-                 '--out', str(out)]) == 0
+    assert main(['tune', '--max-evaluations', '2', '--popsize', '2', '--scenario',
+                 str(scenario), '--out', str(out)]) == 0
     best = json.loads((out / 'best.json').read_text())
     assert set(best) == {'fuzzy_pd', 'pd', 'pressure_feedback'}
     params = load_controller_params(out / 'controller_node.yaml')
@@ -164,10 +235,18 @@ def test_tune_command_writes_loadable_files(tmp_path: Path, setup: LoopSetup,
     text = (out / 'controller_node.yaml').read_text()
     assert text.count('Source: boomstab tune') >= 8
     assert (out / 'search.md').read_text().startswith('# boomstab tune')
-    assert 'best fuzzy_pd' in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert 'best fuzzy_pd' in printed
+    assert 'NOT converged (maxfevals)' in printed and 'cost terms: reward' in printed
+    assert (out / 'convergence_fuzzy_pd.csv').read_text().count('\n') >= 2
+    assert 'highpass_cutoff_rad_s' in (out / 'estimator_overlay.yaml').read_text()
+    # A capped search is no converged one: --install refuses it.
+    assert main(['tune', '--max-evaluations', '2', '--popsize', '2', '--mode', 'pd',
+                 '--scenario', str(scenario), '--out', str(tmp_path / 'x'), '--install']) == 1
     # A warm start from that file evaluates its points first.
     again = tmp_path / 'again'
-    assert main(['tune', '--quick', '--budget-s', '1', '--mode', 'pd', '--scenario',
-                 str(scenario), '--start', str(out / 'best.json'), '--out', str(again)]) == 0
+    assert main(['tune', '--max-evaluations', '2', '--popsize', '2', '--mode', 'pd',
+                 '--scenario', str(scenario), '--start', str(out / 'best.json'), '--out',
+                 str(again)]) == 0
     first_line = (again / 'history.jsonl').read_text().splitlines()[0]
     assert json.loads(first_line)['knobs']['kd_fixed'] == best['pd']['kd_fixed']

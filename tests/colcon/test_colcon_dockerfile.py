@@ -45,6 +45,7 @@ MODULE_SOURCES: dict[str, tuple[str, str]] = {
     'mcap': (PIP, 'mcap'),  # single .mcap files with LZ4 chunks (recording/bagread.py)
     'cyclonedds': (PIP, 'cyclonedds'),
     'distributed': (PIP, 'distributed'),  # boomstab sweep --scheduler (lab/sweep.py)
+    'cma': (PIP, 'cma'),  # boomstab tune's CMA-ES (boomstab_lab/search.py)
     'rclpy': (ROS_BASE, 'rclpy'),
     'rcl_interfaces': (ROS_BASE, 'rcl_interfaces'),
     'ament_index_python': (ROS_BASE, 'ament_index_python'),

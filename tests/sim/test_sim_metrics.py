@@ -109,3 +109,37 @@ def test_event_that_keeps_its_level_is_two_sided() -> None:
     assert metric.overshoot_pct > 25.0
     assert math.isnan(metric.overshoot_step_pct)
     assert metric.overshoot_level_pct == metric.overshoot_pct
+
+
+# ------------------------------------------------------------------------ end-stop events
+def test_end_stop_flags_recognise_a_landing_on_the_stop() -> None:
+    """A retraction that reaches x = 0 before its stop is an end-stop event; one that stops
+    short of it is not; an extension from x = 0 is an ordinary start."""
+    from boomstab_sim.core.metrics import end_stop_flags
+
+    t = np.arange(0.0, 10.0, 1e-3)
+    # Extends 0 -> 0.2 m over 1-3 s, holds, retracts to 0 by 6 s, the command stops at 7 s.
+    x = np.interp(t, [0.0, 1.0, 3.0, 4.0, 6.0, 10.0], [0.0, 0.0, 0.2, 0.2, 0.0, 0.0])
+    events = command_events([0.0, 1.0, 3.0, 4.0, 7.0], [0.0, 0.5, 0.0, -0.5, 0.0])
+    assert [e.name for e in events] == ['extend_start', 'extend_stop', 'retract_start',
+                                        'retract_stop']
+    assert end_stop_flags(t, x, events, stroke_m=0.325) == [False, False, False, True]
+    # Stopped 5 mm short of the stop: a Table 6 event.
+    short = np.maximum(x, 5e-3)
+    assert end_stop_flags(t, short, events, stroke_m=0.325)[3] is False
+    # A retraction commanded while the cylinder sits at 0 drives into the stop.
+    into = command_events([0.0, 1.0, 2.0], [0.0, -0.5, 0.0])
+    assert end_stop_flags(t, np.zeros_like(t), into, stroke_m=0.325) == [True, True]
+
+
+def test_end_stop_flags_reject_bad_input() -> None:
+    from boomstab_sim.core.metrics import end_stop_flags
+
+    t = np.arange(0.0, 1.0, 1e-3)
+    events = command_events([0.0, 0.5], [0.0, 0.5])
+    with pytest.raises(ValueError, match='position'):
+        end_stop_flags(t, np.zeros(3), events, stroke_m=0.325)
+    with pytest.raises(ValueError, match='stroke_m'):
+        end_stop_flags(t, np.zeros_like(t), events, stroke_m=0.0)
+    with pytest.raises(ValueError, match='margin_m'):
+        end_stop_flags(t, np.zeros_like(t), events, stroke_m=0.325, margin_m=0.0)

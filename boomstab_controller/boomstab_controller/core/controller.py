@@ -17,6 +17,9 @@
 - Mode ``'pressure_feedback'``: ``correction = clip(gain * HP(P1 - (A2/A1) P2))`` from the
   estimator's chamber pressures (:mod:`.pressure_feedback`); the same fallback rules, plus
   non-finite pressures. The high-pass restarts (at 0) after every fallback.
+- ``gate_enabled``: every controlled mode's correction is multiplied by the gate's gain
+  (:mod:`.gate`: by the estimator's mode and x_error; off at rest, after the start of lowering
+  and once a stop's ring has died; bumpless); the gate shuts at a fallback and fades in again.
 - ``correction_lowpass_rad_s`` > 0: every controlled mode's correction passes a first-order
   low-pass (exact discretisation at the actual step) before it is added; it restarts at the
   current correction after a fallback.
@@ -34,6 +37,7 @@ from typing import Final, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from .gate import GATE_INITIAL, MODE_UNKNOWN, gate_step
 from .inference import FuzzyGainScheduler, denormalise_gain
 from .params import ControllerParams
 from .pd import valve_command
@@ -70,6 +74,8 @@ class EstimateLike(Protocol):
     def dx_error_norm(self) -> float: ...  # noqa: D102
     @property
     def degraded(self) -> bool: ...  # noqa: D102
+    @property
+    def mode(self) -> int: ...  # noqa: D102
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,6 +92,8 @@ class ControllerInput:
         p_chamber_piston: Estimated piston-side chamber pressure P1 (Pa abs); only mode
             ``pressure_feedback`` uses it (NaN: not given).
         p_chamber_rod: Estimated rod-side chamber pressure P2 (Pa abs), likewise.
+        mode: The estimator's operating mode (boomstab_msgs/Estimate's constants; the gate's
+            ``MODE_*``); ``MODE_UNKNOWN`` (-1): none given, the gate stays open.
     """
 
     t: float
@@ -96,6 +104,7 @@ class ControllerInput:
     degraded: bool = False
     p_chamber_piston: float = math.nan
     p_chamber_rod: float = math.nan
+    mode: int = MODE_UNKNOWN
 
     @classmethod
     def from_estimate(cls, estimate: EstimateLike) -> ControllerInput:
@@ -104,7 +113,8 @@ class ControllerInput:
                    x_error_norm=estimate.x_error_norm, dx_error_norm=estimate.dx_error_norm,
                    degraded=bool(estimate.degraded),
                    p_chamber_piston=float(getattr(estimate, 'p_chamber_piston', math.nan)),
-                   p_chamber_rod=float(getattr(estimate, 'p_chamber_rod', math.nan)))
+                   p_chamber_rod=float(getattr(estimate, 'p_chamber_rod', math.nan)),
+                   mode=int(getattr(estimate, 'mode', MODE_UNKNOWN)))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -118,6 +128,7 @@ class ControllerOutput:
         kp: Proportional gain applied, 1/m (0 in mode ``'off'`` and in fallback).
         kd: Derivative gain applied, s/m (0 in mode ``'off'`` and in fallback).
         correction: Correction added to the headroom-scaled operator command (valve fraction).
+        gate: The gate's gain applied to the correction (1 when the gate is disabled).
         x_error_norm: Normalised error seen (saturated to [-1, 1]; 0 if unusable).
         dx_error_norm: Normalised error derivative seen (saturated to [-1, 1]; 0 if unusable).
         fallback: True when the inputs were unusable and the operator's command was passed on.
@@ -134,6 +145,7 @@ class ControllerOutput:
     dx_error_norm: float
     fallback: bool
     fallback_reason: str = ''
+    gate: float = 1.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -213,6 +225,8 @@ class Controller:
         self._highpass.reset()
         self._lowpass_t: float | None = None
         self._lowpass_y = 0.0
+        self._gate_state: tuple[float, float, float, int] = GATE_INITIAL
+        self._gate_t: float | None = None
 
     def diagnostics(self) -> ControllerDiagnostics:
         """A snapshot of the counters."""
@@ -265,7 +279,7 @@ class Controller:
                     float(p1), float(p2), area_ratio=params.load_pressure_area_ratio))
                 correction = min(params.correction_limit, max(
                     -params.correction_limit, params.pressure_feedback_gain * p_hp))
-                return self._controlled(t, u_used, correction, kp=0.0, kd=0.0,
+                return self._controlled(t, u_used, correction, inputs, kp=0.0, kd=0.0,
                                         x_norm=x_norm, dx_norm=dx_norm)
             reason = 'non_finite'
         elif reason is None and inputs is not None:
@@ -282,8 +296,8 @@ class Controller:
                 # pd_correction's clip of the same sum
                 limit = params.correction_limit
                 correction = min(limit, max(-limit, raw))
-                return self._controlled(t, u_used, correction, kp=kp, kd=kd, x_norm=x_norm,
-                                        dx_norm=dx_norm)
+                return self._controlled(t, u_used, correction, inputs, kp=kp, kd=kd,
+                                        x_norm=x_norm, dx_norm=dx_norm)
             reason = 'non_finite'  # finite inputs whose correction overflows
         return self._fallback(t, reason or 'missing', u_used=u_used, conventional=conventional,
                               x_norm=x_norm, dx_norm=dx_norm)
@@ -301,16 +315,32 @@ class Controller:
         self._lowpass_t = t
         return self._lowpass_y
 
-    def _controlled(self, t: float, u_used: float, correction: float, *, kp: float, kd: float,
-                    x_norm: float, dx_norm: float) -> ControllerOutput:
-        correction = self._filtered(float(t), correction)
+    def _gated(self, t: float, inputs: ControllerInput) -> float:
+        """Advance the gate (:func:`.gate.gate_step`) and return its gain."""
+        p = self._params
+        if not p.gate_enabled:
+            return 1.0
+        dt = 0.0 if self._gate_t is None else max(0.0, t - self._gate_t)
+        self._gate_t = t
+        gain, since, envelope, mode = self._gate_state
+        self._gate_state = gate_step(
+            gain, since, envelope, mode, int(getattr(inputs, 'mode', MODE_UNKNOWN)),
+            float(inputs.x_error), dt,
+            p.gate_extend_delay_s, p.gate_retract_delay_s, p.gate_fade_s,
+            p.gate_ring_threshold_m, p.gate_stop_max_s, p.gate_envelope_time_s)
+        return self._gate_state[0]
+
+    def _controlled(self, t: float, u_used: float, correction: float, inputs: ControllerInput,
+                    *, kp: float, kd: float, x_norm: float, dx_norm: float) -> ControllerOutput:
+        gate = self._gated(float(t), inputs)
+        correction = self._filtered(float(t), gate * correction)
         u_valve = valve_command(u_used, correction, command_headroom=self._params.command_headroom)
         if self._in_fallback:
             self._log.info('controller: fresh inputs at t=%.6f s, control resumed', t)
             self._in_fallback = False
         return ControllerOutput(t=t, u_valve=u_valve, u_operator=u_used, kp=kp, kd=kd,
                                 correction=correction, x_error_norm=x_norm,
-                                dx_error_norm=dx_norm, fallback=False)
+                                dx_error_norm=dx_norm, fallback=False, gate=gate)
 
     def _fallback(self, t: float, reason: str, *, u_used: float, conventional: float,
                   x_norm: float, dx_norm: float) -> ControllerOutput:
@@ -318,6 +348,8 @@ class Controller:
         self._by_reason[reason] += 1
         self._highpass.reset()
         self._lowpass_t = None
+        self._gate_state = GATE_INITIAL
+        self._gate_t = None
         if not self._in_fallback:
             self._fallback_entries += 1
             self._in_fallback = True
@@ -326,7 +358,7 @@ class Controller:
                    reason, t)
         return ControllerOutput(t=t, u_valve=conventional, u_operator=u_used, kp=0.0, kd=0.0,
                                 correction=0.0, x_error_norm=x_norm, dx_error_norm=dx_norm,
-                                fallback=True, fallback_reason=reason)
+                                fallback=True, fallback_reason=reason, gate=0.0)
 
     def _sanitise_operator(self, u_operator: float) -> float:
         if not _finite(u_operator):

@@ -84,6 +84,15 @@ class ControllerParams:
         load_pressure_area_ratio: A2/A1 in the load pressure ``P1 - (A2/A1) P2`` (-).
         correction_lowpass_rad_s: Corner of a first-order low-pass on the correction of every
             controlled mode (rad/s; 0 = none): keeps transducer noise out of the valve.
+        gate_enabled: Gate the correction by the estimator's mode and x_error (:mod:`.gate`,
+            every controlled mode); false: the correction as the law computes it.
+        gate_extend_delay_s: The gate stays shut this long into an extension (s).
+        gate_retract_delay_s: The gate stays shut this long into a retraction (s).
+        gate_fade_s: Time the gate's gain takes from 0 to 1 or back (s, > 0).
+        gate_ring_threshold_m: In a stop the gate shuts once the envelope of |x_error| is below
+            this (m).
+        gate_stop_max_s: In a stop the gate shuts at the latest this long after it (s).
+        gate_envelope_time_s: Decay time of the |x_error| envelope's peak hold (s, > 0).
     """
 
     mode: str = 'fuzzy_pd'
@@ -102,6 +111,13 @@ class ControllerParams:
     pressure_feedback_corner_rad_s: float = 50.0  # rad/s, feasibility.md: 50 rad/s prototype
     load_pressure_area_ratio: float = 0.75  # -, seed Table 2: (50^2 - 25^2) / 50^2 mm^2
     correction_lowpass_rad_s: float = 0.0  # rad/s, 0 = no filter (the seed's law as written)
+    gate_enabled: bool = True  # -, docs/controller.md (The gate): issue 19
+    gate_extend_delay_s: float = 0.0  # s, no valve to wait for when lifting (reasoning)
+    gate_retract_delay_s: float = 0.2  # s, piston-side CBV cracks 0.19 s into lowering (issue 19)
+    gate_fade_s: float = 0.01  # s, paper case: cost 64.09 at 0.01 s, 70.74 at 0.05 s (tuning.md)
+    gate_ring_threshold_m: float = 2e-4  # m, x_error of a died ring (docs/controller.md)
+    gate_stop_max_s: float = 0.5  # s, feasibility.md / issue 19: fade-out 0.5 s into a stop
+    gate_envelope_time_s: float = 0.05  # s, holds a peak across a half period (31 ms) (reasoning)
 
     def __post_init__(self) -> None:
         if self.mode not in CONTROLLER_MODES:
@@ -134,6 +150,13 @@ class ControllerParams:
                              f'{self.load_pressure_area_ratio}')
         if self.stale_timeout_s <= 0.0:
             raise ValueError(f'stale_timeout_s: must be positive, got {self.stale_timeout_s}')
+        for name in ('gate_extend_delay_s', 'gate_retract_delay_s', 'gate_ring_threshold_m',
+                     'gate_stop_max_s'):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f'{name}: must be >= 0, got {getattr(self, name)}')
+        for name in ('gate_fade_s', 'gate_envelope_time_s'):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f'{name}: must be > 0, got {getattr(self, name)}')
 
 
 def default_params_path() -> Path:

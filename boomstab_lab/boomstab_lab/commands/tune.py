@@ -1,20 +1,26 @@
-"""``boomstab tune``: the documented search for every controlled mode's parameters.
+"""``boomstab tune``: CMA-ES over every controlled mode's parameters, until it converges.
 
-Runs :func:`boomstab_lab.search.search` (grid, then compass refinement; deterministic,
-no random numbers; bounded; time-boxed, the same budget per mode) on the **training suite**
-(``boomstab_sim/config/scenarios/paper.yaml`` and ``train_*.yaml``; the evaluation suite's
-``eval_*.yaml`` are never read), for ``pd``, ``pressure_feedback`` and ``fuzzy_pd`` (which also
-starts from a schedule around the fixed PD's gains) on the same machine (the parameter files'
-plant, estimator and operator mapping), and writes:
+Runs :func:`boomstab_lab.search.search` (CMA-ES of the ``cma`` package; seeded, so
+deterministic; the box of docs/tuning.md: gains, scheduler scales, the estimator's high-pass
+corner, the gate) on the **training suite** (``boomstab_sim/config/scenarios/paper.yaml`` and
+``train_*.yaml``; the evaluation suite's ``eval_*.yaml`` are never read), for ``pd``,
+``pressure_feedback`` and ``fuzzy_pd`` (``--mode all``), or the fuzzy PD's ablations
+(``--mode ablations``: the same gains held constant, and the two baselines), each by the same
+search on the same machine (the parameter files' plant, estimator and operator mapping).
+Nothing stops a search but its convergence, unless ``--max-evaluations`` caps it (a
+demonstration: the result then says it did not converge). Writes:
 
-- ``OUT/controller_node.yaml``: the parameter file (every mode, each value with its source);
-- ``OUT/history.jsonl`` and ``OUT/search.md``: every evaluated candidate;
-- ``OUT/best.json``: the best knobs per mode (warm start for ``--start``);
-- ``OUT/one_gain_constant.md`` (fuzzy_pd): the best schedule beside the same point with Kp,
-  then Kd, held constant or scheduled 2:1, scored on the training suite.
+- ``OUT/controller_node.yaml``: the parameter file (every mode; the gate is the fuzzy PD's);
+- ``OUT/estimator_overlay.yaml``: the searched high-pass corner, an overlay of the estimator's
+  file (``--estimator-overlay`` of the other commands);
+- ``OUT/history.jsonl`` and ``OUT/search.md``: every evaluated candidate, with its cost's terms;
+- ``OUT/convergence_<variant>.csv``: the best cost against evaluations, per generation;
+- ``OUT/best.json``: the best knobs per variant (warm start for ``--start``; the ablation
+  table of ``boomstab compare --suite evaluation --ablations``).
 
 ``--install`` also writes the controller file over the shipped
-``boomstab_controller/config/controller_node.yaml``. Run it under ``nice``.
+``boomstab_controller/config/controller_node.yaml``, and refuses to unless every searched mode
+converged. Run it under ``nice``.
 """
 
 from __future__ import annotations
@@ -31,7 +37,6 @@ from boomstab_controller.core.params import default_params_path
 from boomstab_lab.commands.options import add_parameter_file_options
 from boomstab_lab.experiments import (
     AUTHORITY_VARIANTS,
-    Evaluation,
     Knobs,
     LoopSetup,
     authority_markdown,
@@ -39,26 +44,31 @@ from boomstab_lab.experiments import (
 )
 from boomstab_lab.objective import EVENT_NAMES, PAPER_REDUCTIONS
 from boomstab_lab.search import (
+    VARIANT_MODES,
+    VARIANTS,
     SearchResult,
     SearchSpace,
+    convergence_csv,
     default_search_space,
     render_controller_file,
     search,
 )
 
 NAME = 'tune'
-HELP = ('search the gains of fuzzy_pd, pd and pressure_feedback on the training suite (grid + '
-        'compass, time-boxed, same budget each); write the parameter file')
+HELP = ('CMA-ES over the parameters of fuzzy_pd, pd and pressure_feedback (or the ablations) on '
+        'the training suite until it converges; write the parameter file and the convergence')
 
-#: Search order: the fixed PD first, so that the fuzzy search can also start from a schedule
-#: around its gains (its budget is the same; the baselines lose nothing by it).
+#: Search order of ``--mode all``, and the variants of ``--mode ablations``.
 MODES = ('pd', 'pressure_feedback', 'fuzzy_pd')
+ABLATIONS = ('fuzzy_pd', 'fuzzy_kp_constant', 'fuzzy_kd_constant', 'fuzzy_both_constant', 'pd',
+             'pressure_feedback')
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Register the options of ``boomstab tune``."""
-    parser.add_argument('--mode', choices=('all', *MODES), default='all',
-                        help='all = pd, pressure_feedback, then fuzzy_pd (default)')
+    parser.add_argument('--mode', choices=('all', 'ablations', *VARIANTS), default='all',
+                        help='all = pd, pressure_feedback, then fuzzy_pd (default); ablations = '
+                             'the fuzzy PD, its gains held constant, and the two baselines')
     parser.add_argument('--suite', choices=('training',), default='training',
                         help='the shipped suite scored (only training: evaluation is never '
                              'tuned on)')
@@ -67,42 +77,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_parameter_file_options(parser, 'plant', 'estimator')
     parser.add_argument('--controller-params', type=Path, default=None,
                         help='controller file for the values not searched (default: shipped)')
-    parser.add_argument('--budget-s', type=float, default=300.0,
-                        help='wall-clock budget per mode in seconds (default 300)')
     parser.add_argument('--workers', type=int, default=1,
-                        help='processes evaluating candidates in parallel (default 1)')
-    parser.add_argument('--min-step-fraction', type=float, default=0.125,
-                        help='refinement stops when its steps are this fraction of the initial '
-                             'ones (default 0.125)')
-    parser.add_argument('--quick', action='store_true',
-                        help='a tiny grid and one refinement pass (for tests and smoke runs)')
+                        help='processes evaluating a generation in parallel (default 1)')
+    parser.add_argument('--max-evaluations', type=int, default=None,
+                        help='stop each search after this many evaluations (a demonstration: '
+                             'the result is then reported as not converged); default: none')
+    parser.add_argument('--popsize', type=int, default=None,
+                        help="candidates per generation (default: cma's 4 + 3 ln n)")
+    parser.add_argument('--seed', type=int, default=19, help="cma's random seed (default 19)")
     parser.add_argument('--start', type=Path, action='append', default=[],
-                        help="a previous run's OUT/best.json: its best points are evaluated "
-                             'first and may start the refinement (warm start); repeatable')
-    parser.add_argument('--refine-only', action='store_true',
-                        help='with --start: skip the grid, refine from the start points only')
+                        help="a previous run's OUT/best.json: its best points are where the "
+                             'search starts (warm start); repeatable')
     parser.add_argument('--out', type=Path, default=Path('out/tune'), help='output folder')
     parser.add_argument('--authority', action='store_true',
                         help='run only the authority experiments (lab.experiments.'
                              'AUTHORITY_VARIANTS) on the paper scenario; write OUT/authority.md')
     parser.add_argument('--install', action='store_true',
                         help='also write the controller file over the shipped '
-                             'boomstab_controller/config/controller_node.yaml')
-
-
-def _quick(space: SearchSpace) -> SearchSpace:
-    """One grid value per dimension (the first), two dimensions: a smoke-test search."""
-    dims = tuple(dataclasses.replace(d, grid=d.grid[:1]) for d in space.dimensions[:2])
-    return dataclasses.replace(space, dimensions=dims)
-
-
-def _around(fixed: Knobs) -> dict[str, float]:
-    """A fuzzy schedule around a fixed PD's gains: ranges 0.6..1 of 1.25 x its gains.
-
-    At K' = 0.5 (the middle of the surface) the scheduled gains equal the fixed PD's.
-    """
-    return {'kp_max': 1.25 * fixed.kp_fixed, 'kd_max': 1.25 * fixed.kd_fixed, 'kp_ratio': 0.6,
-            'kd_ratio': 0.6, 'x_norm_scale': 1.0, 'dx_norm_scale': 1.0}
+                             'boomstab_controller/config/controller_node.yaml (only if every '
+                             'search converged)')
 
 
 def _search_markdown(results: dict[str, SearchResult], setup: LoopSetup) -> str:
@@ -114,44 +107,29 @@ def _search_markdown(results: dict[str, SearchResult], setup: LoopSetup) -> str:
              + ', settling ' + ' / '.join(f'{PAPER_REDUCTIONS[n][1]:.1f}' for n in EVENT_NAMES)
              + '), final shift, never-worse violations over all cases, cost (lower is better, '
              'boomstab_lab/boomstab_lab/objective.py).', '']
-    for mode, result in results.items():
-        lines += [f'## {mode}: {len(result.history)} candidates in {result.elapsed_s:.0f} s'
-                  f'{" (stopped by the time box)" if result.stopped_by_time else ""}', '',
-                  '```']
+    for variant, result in results.items():
+        state = ('converged' if result.converged else '**not converged**')
+        lines += [f'## {variant}: {len(result.history)} candidates in {result.elapsed_s:.0f} s, '
+                  f'{state} ({", ".join(result.stop_reasons)})', '',
+                  f'best: `{result.best.row()}`', '', f'cost terms: {result.best.terms_text()}',
+                  '', 'Convergence (generation: evaluations, best cost so far):', '', '```']
+        lines += [f'{p.generation:3d}: {p.evaluations:4d}  {p.best_cost:9.3f}'
+                  for p in result.convergence]
+        lines += ['```', '', 'Every candidate:', '', '```']
         lines += [e.row() for e in result.history]
-        lines += ['```', '', f'best: `{result.best.row()}`', '']
+        lines += ['```', '']
     return '\n'.join(lines)
 
 
 def _history_rows(result: SearchResult) -> list[str]:
     return [json.dumps({
-        'mode': result.mode, 'knobs': dataclasses.asdict(e.knobs), 'cost': e.cost,
+        'variant': result.variant, 'mode': result.mode, 'knobs': dataclasses.asdict(e.knobs),
+        'cost': e.cost, 'terms': e.terms,
         'reductions': {n: list(v) for n, v in e.reductions().items()},
         'final_shift_m': e.final_shift_m(),
         'never_worse_violations': e.never_worse_violations(),
         'saturated_fraction': e.summary.get('saturated_fraction', 0.0)})
         for e in result.history]
-
-
-def one_gain_constant(setup: LoopSetup, best: Evaluation, *, workers: int
-                      ) -> list[tuple[str, Evaluation]]:
-    """The best fuzzy schedule beside it with Kp, then Kd, held constant or scheduled 2:1.
-
-    Each variant changes only the small end of one range (``k_min``): equal to ``k_max``
-    (the gain held constant) or half of it (scheduled over 2:1); a variant equal to the best
-    point is not run again.
-    """
-    k = best.knobs
-    variants = [
-        ('Kp held constant (kp_min = kp_max)', dataclasses.replace(k, kp_min=k.kp_max)),
-        ('Kp scheduled 2:1 (kp_min = kp_max / 2)', dataclasses.replace(k, kp_min=k.kp_max / 2)),
-        ('Kd held constant (kd_min = kd_max)', dataclasses.replace(k, kd_min=k.kd_max)),
-        ('Kd scheduled 2:1 (kd_min = kd_max / 2)', dataclasses.replace(k, kd_min=k.kd_max / 2)),
-    ]
-    variants = [(label, v) for label, v in variants if v != k]
-    evaluations = evaluate_many(setup, [v for _, v in variants], workers=workers)
-    return [('searched schedule', best),
-            *zip([label for label, _ in variants], evaluations, strict=True)]
 
 
 def _authority(args: argparse.Namespace) -> int:
@@ -170,10 +148,31 @@ def _authority(args: argparse.Namespace) -> int:
     return 0
 
 
+def _starts(paths: list[Path]) -> dict[str, list[dict[str, float]]]:
+    """{variant: [point]} from previous OUT/best.json files (raises ValueError, OSError)."""
+    starts: dict[str, list[dict[str, float]]] = {}
+    for start_path in paths:
+        previous = json.loads(start_path.read_text(encoding='utf-8'))
+        for variant, knobs in previous.items():
+            starts.setdefault(variant, []).append(SearchSpace.point_of(Knobs(**knobs)))
+    return starts
+
+
+def _write_overlay(path: Path, knobs: Knobs, provenance: list[str]) -> None:
+    corner = knobs.highpass_cutoff_rad_s
+    lines = ['# Estimator overlay written by `boomstab tune` (apply on top of the shipped '
+             'estimator_node.yaml):', *(f'#   {line}' for line in provenance),
+             '/**/estimator_node:', '  ros__parameters:']
+    if corner is not None:
+        lines.append(f'    highpass_cutoff_rad_s: {corner:.6g}  # rad/s ; high-pass on x_error. '
+                     'Source: boomstab tune (the fuzzy PD\'s search)')
+    path.write_text('\n'.join(lines) + '\n', encoding='utf-8')
+
+
 def run(args: argparse.Namespace) -> int:
-    """Search, print the best parameters, write the parameter file and the search log."""
-    if args.workers < 1 or args.budget_s <= 0:
-        print('boomstab tune: error: --workers must be >= 1 and --budget-s > 0',
+    """Search, print the best parameters and convergence, write the files."""
+    if args.workers < 1 or (args.max_evaluations is not None and args.max_evaluations < 1):
+        print('boomstab tune: error: --workers and --max-evaluations must be >= 1',
               file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
@@ -183,71 +182,73 @@ def run(args: argparse.Namespace) -> int:
                            plant_params_path=args.plant_params,
                            estimator_params_path=args.estimator_params,
                            controller_params_path=args.controller_params)
-    starts: dict[str, list[dict[str, float]]] = {}
-    for start_path in args.start:
-        try:
-            previous = json.loads(start_path.read_text(encoding='utf-8'))
-            for mode, knobs in previous.items():
-                starts.setdefault(mode, []).append(SearchSpace.point_of(Knobs(**knobs)))
-        except (OSError, ValueError, TypeError) as exc:
-            print(f'boomstab tune: error: --start {start_path}: {exc}', file=sys.stderr)
-            return 2
-    base = setup.shipped_knobs('off')
+    try:
+        starts = _starts(args.start)
+    except (OSError, ValueError, TypeError) as exc:
+        print(f'boomstab tune: error: --start: {exc}', file=sys.stderr)
+        return 2
+    order = {'all': list(MODES), 'ablations': list(ABLATIONS)}.get(args.mode, [args.mode])
     results: dict[str, SearchResult] = {}
-    order = list(MODES) if args.mode == 'all' else [args.mode]
-    for mode in order:
-        if mode == 'fuzzy_pd' and 'pd' in results:
-            starts.setdefault(mode, []).append(_around(results['pd'].best.knobs))
-        space = default_search_space(mode, base=base)
-        if args.quick:
-            space = _quick(space)
-        print(f'--- searching {mode}: {", ".join(d.name for d in space.dimensions)} on '
-              f'{len(setup.cases)} case(s) (budget {args.budget_s:.0f} s, {args.workers} '
-              'worker(s))', flush=True)
-        results[mode] = search(setup, space, time_budget_s=args.budget_s,
-                               workers=args.workers, refine_from=1 if args.quick else 2,
-                               min_step_fraction=0.5 if args.quick else args.min_step_fraction,
-                               starts=starts.get(mode, ()),
-                               use_grid=not (args.refine_only and mode in starts),
-                               log=lambda line: print(line, flush=True))
+    for variant in order:
+        space = default_search_space(
+            variant, base=setup.shipped_knobs(VARIANT_MODES[variant]),
+            highpass_start_rad_s=setup.estimator_params.highpass_cutoff_rad_s)
+        print(f'--- searching {variant} ({VARIANTS[variant]}): '
+              f'{", ".join(d.name for d in space.dimensions)} on {len(setup.cases)} case(s), '
+              f'{args.workers} worker(s), '
+              + (f'at most {args.max_evaluations} evaluations' if args.max_evaluations
+                 else 'until converged'), flush=True)
+        results[variant] = search(setup, space, workers=args.workers,
+                                  max_evaluations=args.max_evaluations, popsize=args.popsize,
+                                  seed=args.seed, starts=starts.get(variant, ()),
+                                  log=lambda line: print(line, flush=True))
+        result = results[variant]
+        (args.out / f'convergence_{variant}.csv').write_text(convergence_csv(result),
+                                                             encoding='utf-8')
+        print(f'{variant}: {"converged" if result.converged else "NOT converged"} '
+              f'({", ".join(result.stop_reasons)}) after {len(result.history)} evaluations; '
+              f'best cost {result.best.cost:.3f}; terms: {result.best.terms_text()}',
+              flush=True)
     stamp = datetime.datetime.now(datetime.UTC).strftime('%Y-%m-%d %H:%M UTC')
-    flags = ''.join(f' {flag}' for flag, on in (('--quick', args.quick),
-                                                ('--refine-only', args.refine_only)) if on)
+    cap = f' --max-evaluations {args.max_evaluations}' if args.max_evaluations else ''
     start = ''.join(f' --start {path}' for path in args.start)
     where = args.scenario.name if args.scenario else f'the {args.suite} suite'
-    provenance = [f'{stamp}: boomstab tune --mode {args.mode} --budget-s {args.budget_s:g}'
-                  f'{flags}{start} on {where} ({", ".join(c.name for c in setup.cases)})',
+    provenance = [f'{stamp}: boomstab tune --mode {args.mode}{cap} --seed {args.seed}{start} '
+                  f'on {where} ({", ".join(c.name for c in setup.cases)})',
                   f'plant parameters: {args.plant_params or "shipped plant_node.yaml"}',
-                  *(f'{mode}: {len(r.history)} candidates, {r.elapsed_s:.0f} s, best cost '
-                    f'{r.best.cost:.2f}' for mode, r in results.items())]
-    best = {mode: r.best for mode, r in results.items()}
+                  *(f'{variant}: {len(r.history)} evaluations, {r.elapsed_s:.0f} s, best cost '
+                    f'{r.best.cost:.2f}, {"converged" if r.converged else "NOT converged"} '
+                    f'({", ".join(r.stop_reasons)})' for variant, r in results.items())]
+    best = {variant: r.best for variant, r in results.items()}
+    shipped = {mode: best[mode] for mode in MODES if mode in best}
     try:
-        controller_text = render_controller_file(best, provenance=provenance,
+        controller_text = render_controller_file(shipped, provenance=provenance,
                                                  base=setup.controller_params)
     except ValueError as exc:
         print(f'boomstab tune: error: {exc}', file=sys.stderr)
         return 1
     controller_path = args.out / 'controller_node.yaml'
     controller_path.write_text(controller_text, encoding='utf-8')
+    if 'fuzzy_pd' in best:
+        _write_overlay(args.out / 'estimator_overlay.yaml', best['fuzzy_pd'].knobs, provenance)
     (args.out / 'history.jsonl').write_text(
         '\n'.join(row for r in results.values() for row in _history_rows(r)) + '\n',
         encoding='utf-8')
     (args.out / 'best.json').write_text(json.dumps(
-        {mode: dataclasses.asdict(e.knobs) for mode, e in best.items()}, indent=2) + '\n',
+        {variant: dataclasses.asdict(e.knobs) for variant, e in best.items()}, indent=2) + '\n',
         encoding='utf-8')
     (args.out / 'search.md').write_text(_search_markdown(results, setup), encoding='utf-8')
-    if 'fuzzy_pd' in best and not args.quick:
-        rows = one_gain_constant(setup, best['fuzzy_pd'], workers=args.workers)
-        text = '\n'.join(f'- {label}: cost {e.cost:.2f}: `{e.row()}`' for label, e in rows)
-        (args.out / 'one_gain_constant.md').write_text(
-            '# fuzzy_pd: is one gain best held constant? (training suite)\n\n' + text + '\n',
-            encoding='utf-8')
-        print(text)
-    for mode, evaluation in best.items():
-        print(f'best {mode}: {evaluation.row()}')
+    for variant, evaluation in best.items():
+        print(f'best {variant}: {evaluation.row()}')
+        print(f'  cost terms: {evaluation.terms_text()}')
     print(f'wrote {controller_path}\nwrote {args.out / "search.md"}')
     if args.install:
-        shipped = default_params_path()
-        shutil.copyfile(controller_path, shipped)
-        print(f'installed {shipped}')
+        unconverged = [v for v, r in results.items() if not r.converged]
+        if unconverged:
+            print('boomstab tune: not installed: the search of '
+                  f'{", ".join(unconverged)} did not converge', file=sys.stderr)
+            return 1
+        shipped_path = default_params_path()
+        shutil.copyfile(controller_path, shipped_path)
+        print(f'installed {shipped_path}')
     return 0

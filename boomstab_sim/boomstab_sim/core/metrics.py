@@ -20,6 +20,12 @@ Definitions (see docs/plant.md for why this reading of the seed's Table 6):
   overshoot;
 - settling time = time from the event to the last instant the signal is outside the band
   ``P_final * (1 +- band)`` (band 0.05), 0 if it never leaves it.
+
+End-stop events (:func:`end_stop_flags`): an event at which the cylinder sits on one of its end
+stops, pushed into it: a stop whose motion before it ended on that stop (the boom landed on the
+stop before the command returned to zero), or a start that drives the cylinder into the stop it
+rests on. Nothing moves there: the pressure transient is the stop's and the relief's, not the
+boom's oscillation, so such an event is not a Table 6 event (the lab scores it apart).
 """
 
 from __future__ import annotations
@@ -31,15 +37,23 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    'END_STOP_MARGIN_M',
     'CommandEvent',
     'EventMetric',
     'command_events',
+    'end_stop_flags',
     'event_metrics',
 ]
 
 Array = npt.NDArray[np.float64]
 
 _EPS_COMMAND = 1e-12
+
+#: A cylinder within this distance of an end of its stroke sits on that end stop (m).
+#: Reasoning: the plant's steel stop (1e8 N/m, plant_node.yaml) under the largest load of the
+#: suites (about 40 kN at x1.5) compresses by 0.4 mm; 1 mm is well clear of that and far below
+#: any motion a Table 6 event needs (the paper's moves travel 50-300 mm).
+END_STOP_MARGIN_M = 1e-3
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -176,3 +190,56 @@ def event_metrics(
             p_before_pa=p_before, level_changes=bool(level_changes),
             overshoot_step_pct=overshoot_step, overshoot_level_pct=overshoot_level))
     return results
+
+
+def end_stop_flags(
+    t: Array,
+    position: Array,
+    events: Sequence[CommandEvent],
+    *,
+    stroke_m: float,
+    margin_m: float = END_STOP_MARGIN_M,
+) -> list[bool]:
+    """Per event: whether the cylinder sits on an end stop, pushed into it, at the event.
+
+    A stop (``extend_stop``, ``retract_stop``) is an end-stop event when the cylinder is within
+    ``margin_m`` of the end its motion drove it to (the fully extended end for an extension,
+    0 for a retraction) at the event time: it landed on the stop before the command returned to
+    zero. A start is one when the command drives the cylinder into the stop it already sits on
+    (an extension at the fully extended end, a retraction at 0). A ``step`` is one when the
+    command keeps driving into the stop the cylinder sits on.
+
+    Args:
+        t: Sample times (s), ascending.
+        position: Cylinder position (m, 0 = fully retracted) at ``t``.
+        events: Command events in time order.
+        stroke_m: The cylinder's stroke (m).
+        margin_m: Distance from an end within which the cylinder sits on its stop (m).
+
+    Raises:
+        ValueError: Arrays of different length, non-finite samples, or a bad stroke or margin.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    position = np.asarray(position, dtype=np.float64)
+    if t.shape != position.shape or t.ndim != 1 or t.size == 0:
+        raise ValueError('position: must be a non-empty 1-D array of the same length as t')
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(position))):
+        raise ValueError('position: contains non-finite samples')
+    if not (np.isfinite(stroke_m) and stroke_m > 0.0):
+        raise ValueError(f'stroke_m: must be finite and > 0, got {stroke_m!r}')
+    if not 0.0 < margin_m < stroke_m / 2:
+        raise ValueError(f'margin_m: must lie in (0, stroke_m / 2), got {margin_m!r}')
+    flags: list[bool] = []
+    for event in events:
+        index = min(int(np.searchsorted(t, event.t_s - 1e-12)), t.size - 1)
+        x = float(position[index])
+        at_extended = x >= stroke_m - margin_m
+        at_retracted = x <= margin_m
+        if event.name in ('extend_stop', 'extend_start'):
+            flags.append(at_extended)
+        elif event.name in ('retract_stop', 'retract_start'):
+            flags.append(at_retracted)
+        else:
+            flags.append((event.u_after > 0.0 and at_extended)
+                         or (event.u_after < 0.0 and at_retracted))
+    return flags
