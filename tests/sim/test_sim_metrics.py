@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from boomstab_sim.core.metrics import command_events, event_metrics
+from boomstab_sim.core.metrics import command_events, end_stop_flags, event_metrics
 
 
 def test_event_names_follow_command_changes() -> None:
@@ -115,8 +115,6 @@ def test_event_that_keeps_its_level_is_two_sided() -> None:
 def test_end_stop_flags_recognise_a_landing_on_the_stop() -> None:
     """A retraction that reaches x = 0 before its stop is an end-stop event; one that stops
     short of it is not; an extension from x = 0 is an ordinary start."""
-    from boomstab_sim.core.metrics import end_stop_flags
-
     t = np.arange(0.0, 10.0, 1e-3)
     # Extends 0 -> 0.2 m over 1-3 s, holds, retracts to 0 by 6 s, the command stops at 7 s.
     x = np.interp(t, [0.0, 1.0, 3.0, 4.0, 6.0, 10.0], [0.0, 0.0, 0.2, 0.2, 0.0, 0.0])
@@ -133,8 +131,6 @@ def test_end_stop_flags_recognise_a_landing_on_the_stop() -> None:
 
 
 def test_end_stop_flags_reject_bad_input() -> None:
-    from boomstab_sim.core.metrics import end_stop_flags
-
     t = np.arange(0.0, 1.0, 1e-3)
     events = command_events([0.0, 0.5], [0.0, 0.5])
     with pytest.raises(ValueError, match='position'):
