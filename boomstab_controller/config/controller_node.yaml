@@ -32,5 +32,5 @@
     gate_retract_delay_s: 0.2  # s ; gate shut this long into a retraction. Source: issue 19: the piston-side CBV cracks 0.19 s into the paper's lowering (not searched yet)
     gate_fade_s: 0.01  # s ; the gate's gain 0 -> 1 or back (bumpless). Source: paper case, shipped gains: fade 0.01 s cost 64.09, 0.05 s 70.74 (docs/controller.md, The gate; not searched yet)
     gate_ring_threshold_m: 0.0002  # m ; in a stop the gate shuts once the |x_error| envelope is below this. Source: docs/controller.md (The gate), measured ring envelopes (not searched yet)
-    gate_stop_max_s: 0.5  # s ; in a stop the gate shuts at the latest this long after it. Source: issue 19: correction faded out 0.5 s into a stop (not searched yet)
+    gate_stop_max_s: 0.15  # s ; in a stop the gate shuts at the latest this long after it. Source: paper case, shipped gains: 0.15 s keeps P2 before the next start within 10 % of no control's (+9.9 %; 0.5 s: +15 %) at cost 64.68 (0.5 s: 64.09; 0.12 s: 83.06) (docs/controller.md, The gate; not searched yet)
     gate_envelope_time_s: 0.05  # s ; decay time of the |x_error| envelope's peak hold. Source: reasoning: holds a peak across a half period (31 ms) of the boom mode

@@ -11,6 +11,7 @@ experiments (:data:`AUTHORITY_VARIANTS`) are the evidence docs/tuning.md cites.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -54,6 +55,7 @@ __all__ = [
     'off_knobs',
     'off_point',
     'off_reference',
+    'pre_start_pressures',
     'run_knobs',
     'run_summary',
     'suite_paths',
@@ -301,11 +303,35 @@ def run_knobs(setup: LoopSetup, knobs: Knobs, *, scenario: Scenario | None = Non
                            controller=controller, dt=dt)
 
 
+#: Chamber pressures are read this long before each start (s): the trapped chambers' state
+#: the next motion starts from (issue 19's ratchet check).
+PRE_START_S: Final = 0.01
+
+
+def pre_start_pressures(record: RunRecord) -> list[list[float]]:
+    """``[t_start, P1, P2]`` (s, Pa gauge, truth) 10 ms before every start after the first.
+
+    A start is a change of the operator command from zero; the first starts from the initial
+    state, which no controller has touched.
+    """
+    command = record.scenario.command
+    p_atm = record.plant_params.atmospheric_pressure_abs_pa
+    starts = [step.t for before, step in itertools.pairwise(command)
+              if abs(before.u) <= 1e-12 < abs(step.u)][1:]
+    out = []
+    for t_start in starts:
+        index = min(int(np.searchsorted(record.t, t_start - PRE_START_S)), record.t.size - 1)
+        out.append([float(t_start), float(record['p_chamber_piston'][index] - p_atm),
+                    float(record['p_chamber_rod'][index] - p_atm)])
+    return out
+
+
 def run_summary(record: RunRecord, *, mode: str, command_headroom: float) -> dict[str, Any]:
     """``summary_metrics`` plus end-stop flags and the controller's saturation and fallbacks.
 
     Every event gets ``end_stop`` (``boomstab_sim.core.metrics.end_stop_flags`` on the true
-    position): a start or stop on an end stop, scored apart from Table 6 (:mod:`.objective`).
+    position): a start or stop on an end stop, scored apart from Table 6 (:mod:`.objective`);
+    ``pre_start_pressures_pa`` holds :func:`pre_start_pressures` (the ratchet check).
 
     ``unclipped_demand_max_abs`` is the largest ``|h u_operator + correction|`` before the
     controller clips it to the valve's range; ``saturated_fraction`` the fraction of samples
@@ -320,6 +346,7 @@ def run_summary(record: RunRecord, *, mode: str, command_headroom: float) -> dic
                            stroke_m=record.plant_params.stroke_m)
     for event, on_stop in zip(summary['events'], flags, strict=True):
         event['end_stop'] = on_stop
+    summary['pre_start_pressures_pa'] = pre_start_pressures(record)
     ctl = record.controller
     if ctl:
         demand = ctl['u_operator'] * command_headroom + ctl['correction']

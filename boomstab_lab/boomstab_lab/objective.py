@@ -27,6 +27,7 @@ __all__ = [
     'PAPER_CONTROLLED',
     'PAPER_NO_CONTROL',
     'PAPER_REDUCTIONS',
+    'RATCHET_LIMIT',
     'SETTLING_FLOOR_S',
     'EndStopEvent',
     'ScoredEvent',
@@ -38,6 +39,7 @@ __all__ = [
     'final_shift_m',
     'floored_reduction',
     'never_worse_violations',
+    'ratchet_violations',
     'reductions',
     'relative_reduction',
     'scored_events',
@@ -168,9 +170,14 @@ END_STOP_FLOOR_PA: Final = 1e5
 _W_END_STOP: Final = 1.0  # per bar of P1 added at an end stop (level shift + extra excursion)
 _BAR: Final = 1e5  # Pa per bar
 
+#: No pressure ratchet (issue 19): before every start after the first, each chamber pressure
+#: within this fraction of no control's (gauge).
+RATCHET_LIMIT: Final = 0.10
+_W_RATCHET: Final = 5.0  # per % beyond the limit (as a missed target)
+
 #: The terms of :func:`case_cost_terms`, in print order.
-COST_TERMS: Final = ('reward', 'shortfall', 'worse', 'end_stop', 'shift', 'valve_range',
-                     'fallback')
+COST_TERMS: Final = ('reward', 'shortfall', 'worse', 'end_stop', 'ratchet', 'shift',
+                     'valve_range', 'fallback')
 
 
 def _worse(before: float, after: float, floor: float) -> bool:
@@ -286,6 +293,27 @@ def end_stop_events(off: Mapping[str, Any], run: Mapping[str, Any]) -> list[EndS
         for ev_off, ev_run, on_stop in _pairs(off, run) if on_stop]
 
 
+def _ratchet_excess(off: Mapping[str, Any], run: Mapping[str, Any]
+                   ) -> list[tuple[float, str, float, float, float]]:
+    """Per start and chamber: (t, name, off's Pa, run's Pa, % beyond the 10 % limit)."""
+    rows = []
+    for (t_s, p1_off, p2_off), (_, p1, p2) in zip(off.get('pre_start_pressures_pa', []),
+                                                  run.get('pre_start_pressures_pa', []),
+                                                  strict=False):
+        for name, ref, got in (('P1', p1_off, p1), ('P2', p2_off, p2)):
+            relative = abs(got - ref) / max(abs(ref), END_STOP_FLOOR_PA)
+            rows.append((float(t_s), name, float(ref), float(got),
+                         100.0 * (relative - RATCHET_LIMIT)))
+    return rows
+
+
+def ratchet_violations(off: Mapping[str, Any], run: Mapping[str, Any]) -> list[str]:
+    """Every start before which P1 or P2 differs from no control's by more than 10 %."""
+    return [f'{name} before the start at {t_s:g} s: {got / _BAR:.1f} bar vs off '
+            f'{ref / _BAR:.1f} bar'
+            for t_s, name, ref, got, excess in _ratchet_excess(off, run) if excess > 0.0]
+
+
 def never_worse_violations(off: Mapping[str, Any], run: Mapping[str, Any]) -> list[str]:
     """Every scored event and metric where ``run`` is worse than ``off`` beyond the limits."""
     out = []
@@ -307,6 +335,8 @@ def case_cost_terms(off: Mapping[str, Any], run: Mapping[str, Any]) -> dict[str,
     ``reward = -0.5 mean(r)``, ``shortfall = 5 mean(max(0, target - r))``,
     ``worse = 5 mean(max(0, -r - 2))``; ``end_stop`` = 1 per bar of P1 added at an end-stop
     event (mean over those events); ``shift`` = 20 per mm of final-position shift beyond 5 mm;
+    ``ratchet`` = 5 per % by which a chamber pressure before a later start differs from no
+    control's beyond 10 % (mean over those starts of the worse chamber);
     ``valve_range`` = 1000 if the valve command left [-1, 1]; ``fallback`` = 10 if the
     controller fell back.
     """
@@ -329,6 +359,12 @@ def case_cost_terms(off: Mapping[str, Any], run: Mapping[str, Any]) -> dict[str,
         terms['worse'] = _W_WORSE * float(np.mean(worse))
     if stops:
         terms['end_stop'] = _W_END_STOP * float(np.mean([e.added_pa for e in stops])) / _BAR
+    excess = _ratchet_excess(off, run)
+    if excess:
+        worst: dict[float, float] = {}
+        for t_s, _, _, _, over in excess:
+            worst[t_s] = max(worst.get(t_s, 0.0), over)
+        terms['ratchet'] = _W_RATCHET * float(np.mean([max(0.0, v) for v in worst.values()]))
     # No term for a clipped correction: the controller clips to the valve's range by design
     # (at full command it can then only remove flow); the valve's range itself is a limit.
     terms['shift'] = _W_SHIFT * max(0.0, (final_shift_m(off, run) - FINAL_SHIFT_LIMIT_M) * 1e3)

@@ -335,7 +335,11 @@ def closed_loop_poles(
         dx_norm = float(loop.last_output.dx_error_norm)
         if mode == 'fuzzy_pd':  # freeze the schedule; pd and pressure_feedback are linear
             frozen = dataclasses.replace(controller_params, mode='pd', kp_fixed=kp, kd_fixed=kd)
+            gate = (loop.controller._gate_state, loop.controller._gate_t)
             loop.controller = Controller(frozen)
+            # The gate as the loop reached the point (open, 1.5 s into the extension): a new
+            # controller's gate would start shut at rest.
+            loop.controller._gate_state, loop.controller._gate_t = gate
     u_operator = scenario.operator_command(loop.t)
     jac, b, c, _, held = _linearise(loop, u_operator)
     pole, poles = _dominant(jac, b, c, dt, loop.params.spool_wn_rad_s)

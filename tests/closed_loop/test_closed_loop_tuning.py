@@ -28,6 +28,7 @@ from boomstab_lab.objective import (
     case_cost_terms,
     end_stop_events,
     never_worse_violations,
+    ratchet_violations,
     reductions,
     scored_events,
 )
@@ -165,6 +166,18 @@ def test_end_stop_events_are_scored_apart() -> None:
     assert terms['end_stop'] == pytest.approx(36.5)
     assert case_cost(off, run) == pytest.approx(sum(terms.values()))
     assert case_cost(off, off) == pytest.approx(case_cost(off, run) - 36.5)
+
+
+def test_a_pressure_ratchet_beyond_ten_percent_costs_and_is_listed() -> None:
+    off = _summary([50, 40, 70, 30], [0.4, 0.7, 0.6, 0.6])
+    off['pre_start_pressures_pa'] = [[10.0, 64e5, 28e5]]
+    within = dict(off, pre_start_pressures_pa=[[10.0, 70e5, 30.8e5]])  # +9.4 %, +10 %
+    assert ratchet_violations(off, within) == []
+    assert case_cost_terms(off, within)['ratchet'] == 0.0
+    pumped = dict(off, pre_start_pressures_pa=[[10.0, 64e5, 42e5]])  # P2 +50 %
+    assert ratchet_violations(off, pumped) == [
+        'P2 before the start at 10 s: 42.0 bar vs off 28.0 bar']
+    assert case_cost_terms(off, pumped)['ratchet'] == pytest.approx(5.0 * 40.0)
 
 
 def test_search_is_cma_es_and_reports_its_convergence(setup: LoopSetup) -> None:

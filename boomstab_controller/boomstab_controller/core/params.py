@@ -116,7 +116,7 @@ class ControllerParams:
     gate_retract_delay_s: float = 0.2  # s, piston-side CBV cracks 0.19 s into lowering (issue 19)
     gate_fade_s: float = 0.01  # s, paper case: cost 64.09 at 0.01 s, 70.74 at 0.05 s (tuning.md)
     gate_ring_threshold_m: float = 2e-4  # m, x_error of a died ring (docs/controller.md)
-    gate_stop_max_s: float = 0.5  # s, feasibility.md / issue 19: fade-out 0.5 s into a stop
+    gate_stop_max_s: float = 0.15  # s, P2 before the next start +9.9 % (limit 10 %) (tuning.md)
     gate_envelope_time_s: float = 0.05  # s, holds a peak across a half period (31 ms) (reasoning)
 
     def __post_init__(self) -> None:
