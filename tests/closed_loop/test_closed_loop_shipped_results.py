@@ -28,21 +28,21 @@ TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {
     },
     'pd': {
         'extend_start': (42.23, 0.367),
-        'extend_stop': (13.05, 0.26),
-        'retract_start': (62.89, 0.591),
-        'retract_stop': (37.86, 0.427),
+        'extend_stop': (16.2, 0.289),
+        'retract_start': (58.55, 0.582),
+        'retract_stop': (37.93, 0.426),
     },
     'fuzzy_pd': {
         'extend_start': (37.79, 0.31),
-        'extend_stop': (12.9, 0.232),
-        'retract_start': (63.29, 0.592),
-        'retract_stop': (37.54, 0.445),
+        'extend_stop': (14.95, 0.256),
+        'retract_start': (58.18, 0.585),
+        'retract_stop': (37.59, 0.444),
     },
     'pressure_feedback': {
         'extend_start': (31.43, 0.138),
-        'extend_stop': (12.17, 4.939),
-        'retract_start': (41.63, 0.471),
-        'retract_stop': (67.94, 1.795),
+        'extend_stop': (0.21, 0.063),
+        'retract_start': (54.48, 0.583),
+        'retract_stop': (40.81, 0.637),
     },
 }
 #: Paper targets the fuzzy PD meets: {event: (overshoot met, settling met)}.
@@ -55,9 +55,11 @@ FUZZY_MET: Final[dict[str, tuple[bool, bool]]] = {
 #: Table 5: (real, imag) of the dominant pair, 1/s, per mode.
 TABLE5: Final[dict[str, tuple[float, float]]] = {
     'off': (-6.515, 91.832),
-    'fuzzy_pd': (-8.452, 93.855),
+    # The rule's pick is a near tie between the boom mode and the position loop's slow pair
+    # (docs/tuning.md, section 7); with the gate it is the slow pair.
+    'fuzzy_pd': (-12.586, 12.282),
     'pd': (-6.510, 91.850),
-    'pressure_feedback': (-20.485, 87.256),
+    'pressure_feedback': (-21.414, 87.727),
 }
 
 OVERSHOOT_ABS_PCT: Final = 0.05  # percentage points: the report's resolution is 0.1
@@ -89,9 +91,9 @@ def test_fuzzy_targets_met_and_limits(comparison: Comparison) -> None:
     assert {name: (e['overshoot_met'], e['settling_met'])
             for name, e in fuzzy['events'].items()} == FUZZY_MET
     for mode in ('pd', 'fuzzy_pd', 'pressure_feedback'):
-        # Within 5 mm of no control: the PDs (2.0 mm); the load-pressure feedback misses it
-        # (13.1 mm, docs/tuning.md section 6).
-        assert met[mode]['final_position_met'] == (mode != 'pressure_feedback'), mode
+        # Within 5 mm of no control: every mode (1.3-1.5 mm the PDs, 0.26 mm the load-pressure
+        # feedback, which the gate stops at rest; docs/tuning.md section 6).
+        assert met[mode]['final_position_met'], mode
         assert met[mode]['valve_command_in_range'], mode
 
 
