@@ -41,22 +41,14 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 }
 
 
-# Cases that miss on the shipped configuration (measured; issue 14 stays open with them).
-# The four retract_start rows: the shipped fuzzy PD overshoots the 10 s retraction start more
-# than no control even without a fault (healthy paper run: 63.05 % against 58.30 %, ratio
-# 1.082); the false 'sensor_drift' fallback through the 5.2-10 s rest used to hide it by
-# leaving these runs on the conventional command until the end.
-_RETRACT_START = ("the shipped fuzzy PD's own 10 s retraction start (healthy: 63.29 % against "
-                  "58.30 % without control, ratio 1.086); the fault returns to control before it")
+# Cases that miss on the shipped configuration (measured; issue 14 stays open with them). The
+# retract_start misses of bias, reorder, spike and stuck are gone: the gate keeps the correction
+# off while the piston-side CBV opens (healthy paper run: 58.18 % against 58.30 % without
+# control), and those rows pass (ratio <= 1.05).
 KNOWN_MISSES = {
     'dropout': 'the 5 s stop settles in 0.516 s with fuzzy PD against 0.420 s without control '
                '(ratio 1.229 > 1.05): the fallback and return during the stop ring',
     'nan': 'as dropout: 5 s stop settling 0.516 s against 0.420 s (ratio 1.229 > 1.05)',
-    'bias': f'retract_start overshoot ratio 1.094 > 1.05: {_RETRACT_START}',
-    'reorder': f'retract_start overshoot ratio 1.086 > 1.05 (tolerated, no fallback): '
-               f'{_RETRACT_START}',
-    'spike': f'retract_start overshoot ratio 1.065 > 1.05: {_RETRACT_START}',
-    'stuck': f'retract_start overshoot ratio 1.087 > 1.05: {_RETRACT_START}',
 }
 
 
