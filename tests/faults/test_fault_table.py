@@ -46,9 +46,9 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 # off while the piston-side CBV opens (healthy paper run: 58.18 % against 58.30 % without
 # control), and those rows pass (ratio <= 1.05).
 KNOWN_MISSES = {
-    'dropout': 'the 5 s stop settles in 0.516 s with fuzzy PD against 0.420 s without control '
-               '(ratio 1.229 > 1.05): the fallback and return during the stop ring',
-    'nan': 'as dropout: 5 s stop settling 0.516 s against 0.420 s (ratio 1.229 > 1.05)',
+    'dropout': 'the 5 s stop settles in 0.513 s with fuzzy PD against 0.420 s without control '
+               '(ratio 1.221 > 1.05): the fallback and return during the stop ring',
+    'nan': 'as dropout: 5 s stop settling 0.513 s against 0.420 s (ratio 1.221 > 1.05)',
 }
 
 
