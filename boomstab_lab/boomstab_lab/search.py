@@ -36,7 +36,7 @@ from boomstab_lab.experiments import (
     map_jobs,
     off_point,
 )
-from boomstab_lab.objective import EVENT_NAMES
+from boomstab_sim.core.paper import EVENT_NAMES
 
 __all__ = [
     'CONVERGED_REASONS',

@@ -33,7 +33,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from boomstab_controller.core.params import default_params_path
+from boomstab_controller.core.params import CORRECTING_MODES, default_params_path
 from boomstab_lab.commands.options import add_parameter_file_options
 from boomstab_lab.experiments import (
     AUTHORITY_VARIANTS,
@@ -42,7 +42,7 @@ from boomstab_lab.experiments import (
     authority_markdown,
     evaluate_many,
 )
-from boomstab_lab.objective import EVENT_NAMES, PAPER_REDUCTIONS
+from boomstab_lab.objective import PAPER_REDUCTIONS
 from boomstab_lab.search import (
     VARIANT_MODES,
     VARIANTS,
@@ -53,13 +53,15 @@ from boomstab_lab.search import (
     render_controller_file,
     search,
 )
+from boomstab_sim.core.paper import EVENT_NAMES
 
 NAME = 'tune'
 HELP = ('CMA-ES over the parameters of fuzzy_pd, pd and pressure_feedback (or the ablations) on '
         'the training suite until it converges; write the parameter file and the convergence')
 
-#: Search order of ``--mode all``, and the variants of ``--mode ablations``.
-MODES = ('pd', 'pressure_feedback', 'fuzzy_pd')
+#: Search order of ``--mode all`` (every correcting mode, the fuzzy PD last), and the variants
+#: of ``--mode ablations``.
+MODES = tuple(sorted(CORRECTING_MODES, key=lambda mode: mode == 'fuzzy_pd'))
 ABLATIONS = ('fuzzy_pd', 'fuzzy_kp_constant', 'fuzzy_kd_constant', 'fuzzy_both_constant', 'pd',
              'pressure_feedback')
 
