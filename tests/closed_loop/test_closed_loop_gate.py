@@ -3,7 +3,7 @@
 Issue 19: a correction must not pump pressure into the chambers the counterbalance valves hold
 shut: before every start after the first, P1 and P2 (truth) stay within 10 % of no control's.
 The check itself is shown able to fail: a fixed PD at Kp -700 1/m (the issue's ratchet limit)
-pumps both chambers far beyond it. And the stop after retraction of
+pumps both chambers far beyond it without the gate, and within it with the shipped gate. And the stop after retraction of
 ``train_three_quarter_heavy`` is a landing on the end stop, which the lab scores apart.
 """
 
@@ -65,11 +65,13 @@ def test_shipped_corrections_do_not_ratchet_the_trapped_chambers(
 
 
 @pytest.mark.slow
-def test_a_high_gain_ratchets_and_the_check_sees_it(setup: LoopSetup) -> None:
-    """Kp -700 1/m, gated as shipped: P1 and P2 before the 10 s start far beyond 10 %."""
+def test_a_high_gain_ratchets_ungated_and_the_gate_stops_it(setup: LoopSetup) -> None:
+    """Kp -700 1/m (issue 19's ratchet limit): ungated, P1 and P2 before the 10 s start far
+    beyond 10 % of no control's (the check can fail); gated as shipped, within it."""
     high = dataclasses.replace(setup.shipped_knobs('pd'), kp_fixed=-700.0, kd_fixed=0.0)
-    found = _ratchet(setup, high, _case('paper'))
-    assert [text.split()[0] for text in found] == ['P1', 'P2']
+    ungated = _ratchet(setup, dataclasses.replace(high, gate_enabled=False), _case('paper'))
+    assert [text.split()[0] for text in ungated] == ['P1', 'P2']
+    assert _ratchet(setup, high, _case('paper')) == []
 
 
 @pytest.mark.slow
