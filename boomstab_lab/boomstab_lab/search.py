@@ -327,9 +327,12 @@ def search(setup: LoopSetup, space: SearchSpace, *, workers: int = 1,
                 say(f'[{time.monotonic() - started:6.0f} s] {result.row()}')
             return results
 
+        def capped() -> bool:
+            return max_evaluations is not None and len(history) >= max_evaluations
+
         if starts:  # the starting points themselves compete for the best
             run([[d.to_unit(p[d.name]) for d in dims] for p in points])
-        while not strategy.stop():
+        while not strategy.stop() and not capped():
             units = strategy.ask()
             results = run(units)
             strategy.tell(units, [r.cost for r in results])
@@ -345,7 +348,7 @@ def search(setup: LoopSetup, space: SearchSpace, *, workers: int = 1,
     finally:
         if pool is not None:
             pool.shutdown()
-    reasons = tuple(sorted(strategy.stop()))
+    reasons = tuple(sorted(set(strategy.stop()) | ({'maxfevals'} if capped() else set())))
     return SearchResult(mode=space.mode, variant=space.variant or space.mode,
                         best=min(history, key=lambda e: e.cost), history=tuple(history),
                         convergence=tuple(convergence), elapsed_s=time.monotonic() - started,
