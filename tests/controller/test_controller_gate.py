@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import itertools
 
+import numba
+import numpy as np
 import pytest
 
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
@@ -108,3 +110,16 @@ def test_gate_settings_are_validated() -> None:
         ControllerParams(gate_fade_s=0.0)
     with pytest.raises(ValueError, match='gate_retract_delay_s'):
         ControllerParams(gate_retract_delay_s=-0.1)
+
+
+def test_gate_step_compiles_as_it_stands_and_agrees_with_the_plain_function() -> None:
+    """The kernels work may compile it with numba: it must need no change for that."""
+    compiled = numba.njit(cache=False)(gate_step)
+    rng = np.random.default_rng(19)
+    plain_state = compiled_state = GATE_INITIAL
+    for _ in range(2000):
+        mode = int(rng.integers(-1, 5))
+        x_error = float(rng.normal(0.0, 5e-4))
+        plain_state = gate_step(*plain_state, mode, x_error, DT, *SETTINGS)
+        compiled_state = compiled(*compiled_state, mode, x_error, DT, *SETTINGS)
+        assert compiled_state == pytest.approx(plain_state, rel=1e-12, abs=1e-15)

@@ -50,23 +50,6 @@ MODE_STOP_AFTER_RETRACTION: Final = 4
 GATE_INITIAL: Final = (0.0, 0.0, 0.0, MODE_UNKNOWN)
 
 
-def _target(  # noqa: PLR0917 (plain positionals: compilable as is)
-        mode: int, since_s: float, envelope_m: float, extend_delay_s: float,
-        retract_delay_s: float, ring_threshold_m: float, stop_max_s: float,
-        envelope_time_s: float) -> float:
-    """Where the gain heads for in this mode (0 or 1)."""
-    if mode == MODE_EXTENSION:
-        return 1.0 if since_s >= extend_delay_s else 0.0
-    if mode == MODE_RETRACTION:
-        return 1.0 if since_s >= retract_delay_s else 0.0
-    if mode in (MODE_STOP_AFTER_EXTENSION, MODE_STOP_AFTER_RETRACTION):
-        if since_s >= stop_max_s:
-            return 0.0
-        ring_died = since_s >= envelope_time_s and envelope_m < ring_threshold_m
-        return 0.0 if ring_died else 1.0
-    return 0.0  # MODE_REST and anything else the estimator may add
-
-
 def gate_step(  # noqa: PLR0917 (plain positionals: compilable as is)
         gain: float, since_s: float, envelope_m: float, last_mode: int, mode: int,
         x_error: float, dt: float, extend_delay_s: float, retract_delay_s: float,
@@ -98,8 +81,15 @@ def gate_step(  # noqa: PLR0917 (plain positionals: compilable as is)
     if mode == MODE_UNKNOWN:
         return 1.0, 0.0, envelope, mode
     since = since_s + step if mode == last_mode else 0.0
-    target = _target(mode, since, envelope, extend_delay_s, retract_delay_s, ring_threshold_m,
-                     stop_max_s, envelope_time_s)
+    # Where the gain heads for in this mode (one function, no calls: compilable as it stands).
+    target = 0.0  # MODE_REST and anything else the estimator may add
+    if mode == MODE_EXTENSION:
+        target = 1.0 if since >= extend_delay_s else 0.0
+    elif mode == MODE_RETRACTION:
+        target = 1.0 if since >= retract_delay_s else 0.0
+    elif mode in (MODE_STOP_AFTER_EXTENSION, MODE_STOP_AFTER_RETRACTION):
+        ring_died = since >= envelope_time_s and envelope < ring_threshold_m
+        target = 0.0 if since >= stop_max_s or ring_died else 1.0
     rate = step / fade_s
     gain = min(target, gain + rate) if target > gain else max(target, gain - rate)
     return gain, since, envelope, mode
