@@ -51,6 +51,7 @@
     relief_override_pa: 5e5         # Pa, relief fully open 5 bar above setting (not identified, datasheet value: here the simulated rig's nominal, plant_node.yaml)
     x_ideal_through_spool: true       # x_ideal (Eq. 35) follows the nominal spool, not the raw step (docs/estimator.md)
     operator_to_valve_gain: 1.0       # 1, valve fraction per operator fraction; set to the controller's headroom
+    x_ideal_command_source: operator  # command x_ideal integrates: 'operator' or 'valve' (the valve command sent, the seed's U_cmd of Eqs. 35-36; docs/estimator.md)
     # --- one-way valves and lines (Eqs. 19-20, 22)
     r1_pa_s_m3: 2.48309e+08                  # Pa s/m^3, R1: one-way valve (Q/K)^2 linearised at Q_max (not identified, datasheet value: here the simulated rig's nominal, plant_node.yaml check_flow_gain)
     r_trans_extend_pa_s_m3: 2.79039e+09      # Pa s/m^3, identified (boomstab identify): 95 % [6.759e+08, 1.152e+10], start 1.723e+09

@@ -52,7 +52,12 @@ def test_sealed_chamber_is_pulled_to_the_load_balance_after_a_stop():
     for _ in range(2000):
         est.update(t, p_we, 20e5, 1.0, 1.0)
         t += 1e-3
-    balance = est._load.static_pressure(side='piston', p_other=20e5)
+    learnt = LoadEstimator(piston_area_m2=params.piston_area_m2,
+                           rod_side_area_m2=params.rod_side_area_m2,
+                           atmospheric_pa=params.atmospheric_pressure_abs_pa,
+                           average_time_s=params.load_average_time_s)
+    learnt.force_n = est.load_force_n
+    balance = learnt.static_pressure(side='piston', p_other=20e5)
     out = None
     for _ in range(3000):
         out = est.update(t, 60e5, 20e5, 0.0, 0.0)

@@ -13,22 +13,26 @@ Two kinds of source, chosen per chamber by the mode (see :func:`chamber_sources`
   resistance. The opening of the counterbalance valve follows its pilot force balance
   ``(alpha P_pilot + P - P_cr) / (P_op - P_cr)`` (Eqs. 5, 10, 15). The step is implicit Euler
   (the valve block makes the integral stiff: its time constant is ~1 ms), solved for the new
-  pressure by Brent's method on a bracket where the residual is monotonic.
+  pressure by Brent's method on a bracket where the residual is monotonic, to 0.01 Pa
+  (:func:`.kernel.brent_root`, ``kernel.BUILD_UP_XTOL_PA``).
 
 A switch from one source to an algebraic one hands over without a jump: the difference between
 the previous estimate and the new source decays with ``switch_blend_time_s``
 (:class:`BumplessSource`).
+
+The per-sample maths is the compiled kernel's (:mod:`.kernel`); this module is its Python face.
 """
 
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from scipy.optimize import brentq
+import numpy as np
+import numpy.typing as npt
 
+from boomstab_estimator.core import kernel as kn
 from boomstab_estimator.core.modes import EstimatorMode
 
 __all__ = [
@@ -44,8 +48,8 @@ __all__ = [
     'series_flow',
 ]
 
-_BUILD_UP_CEILING_PA = 1e9  # Pa abs, bracket top for the implicit step (far above any relief)
-_BRENT_XTOL_PA = 1e-2  # Pa, absolute tolerance of the implicit step
+series_flow = kn.series_flow
+cbv_opening = kn.cbv_opening
 
 
 class ChamberSource(enum.Enum):
@@ -71,29 +75,6 @@ def fed_chamber_pressure(p_work: float, q_in: float, r_one_way: float, r_line: f
     return p_work - (r_one_way + r_line) * q_in
 
 
-def series_flow(dp: float, orifice_gain: float, resistance: float) -> float:
-    """Flow (m^3/s) through an orifice ``Q = K sqrt(dp_o)`` in series with ``dp_r = R Q``.
-
-    Solves ``R Q + (Q / K)^2 = dp`` for ``Q >= 0``; zero for ``dp <= 0`` (one direction only).
-    """
-    g = orifice_gain * orifice_gain
-    if dp <= 0.0 or g <= 0.0:
-        return 0.0
-    rg = resistance * g
-    return 2.0 * dp * g / (rg + math.sqrt(rg * rg + 4.0 * dp * g))
-
-
-def cbv_opening(pilot_equivalent_pa: float, crack_pa: float, span_pa: float) -> float:
-    """Counterbalance opening U_CBV in [0, 1] (Eqs. 6-8 and 10).
-
-    Args:
-        pilot_equivalent_pa: ``alpha (P_pilot - P_atm) + (P_chamber - P_atm)`` (Eq. 5), Pa.
-        crack_pa: Cracking pressure P_crCBV (Pa).
-        span_pa: ``P_OPCBV - P_crCBV`` (Pa).
-    """
-    return min(max((pilot_equivalent_pa - crack_pa) / span_pa, 0.0), 1.0)
-
-
 @dataclass(frozen=True, kw_only=True)
 class ValveBlock:
     """One side's one-way valve and counterbalance valve between port and chamber."""
@@ -115,12 +96,25 @@ class ValveBlock:
         Both above the reference: the atmosphere, or the valve-side port when
         ``port_referenced``.
         """
-        reference = p_work if self.port_referenced else self.atmospheric_pa
-        return self.pilot_ratio * (p_pilot - reference) + (p_chamber - reference)
+        reference = kn.pilot_reference(p_work, self.atmospheric_pa, self.port_referenced)
+        return float(self.pilot_ratio * (p_pilot - reference) + (p_chamber - reference))
 
     def cbv_open(self, p_chamber: float, p_pilot: float, p_work: float) -> bool:
         """Whether the counterbalance valve is piloted open at these pressures."""
-        return self.pilot_equivalent(p_chamber, p_pilot, p_work) > self.cbv_crack_pa
+        return bool(kn.cbv_open(p_chamber, p_pilot, p_work, self.pilot_ratio, self.cbv_crack_pa,
+                                self.atmospheric_pa, self.port_referenced))
+
+    def constants(self, *, p_floor: float) -> npt.NDArray[np.float64]:
+        """The kernel's constants array with this block's numbers (and the floor) filled in."""
+        k = np.zeros(kn.N_CONSTANTS)
+        k[kn.K_CHECK_GAIN] = self.check_flow_gain
+        k[kn.K_CBV_GAIN] = self.cbv_flow_gain
+        k[kn.K_PILOT_RATIO] = self.pilot_ratio
+        k[kn.K_ATM] = self.atmospheric_pa
+        k[kn.K_OPENING_EXPONENT] = self.opening_exponent
+        k[kn.K_PORT_REFERENCED] = float(self.port_referenced)
+        k[kn.K_FLOOR] = p_floor
+        return k
 
 
 def link_flow(block: ValveBlock, p_work: float, p_chamber: float, p_pilot: float) -> float:
@@ -128,7 +122,7 @@ def link_flow(block: ValveBlock, p_work: float, p_chamber: float, p_pilot: float
 
     In through the one-way valve when ``p_work > p_chamber``; out through the counterbalance
     valve (Eq. 9 / Eq. 18 in series with the line) when it is piloted open and
-    ``p_chamber > p_work``.
+    ``p_chamber > p_work`` (:func:`.kernel.link_flow`).
 
     Args:
         block: The valve block of that side.
@@ -140,42 +134,12 @@ def link_flow(block: ValveBlock, p_work: float, p_chamber: float, p_pilot: float
 
 
 def link_flow_at(block: ValveBlock, p_work: float, p_pilot: float) -> Callable[[float], float]:
-    """:func:`link_flow` as a function of the chamber pressure alone, ports and pilot held.
-
-    What stays fixed while the implicit step searches the chamber pressure is worked out once:
-    the one-way valve's ``K^2`` and ``R K^2`` (:func:`series_flow`) and the pilot's share of
-    the poppet's opening pressure, ``alpha (P_pilot - reference)`` (Eq. 5). The flows are those
-    of :func:`series_flow` and :func:`cbv_opening`, term for term.
-    """
-    resistance = block.line_resistance
-    check_g = block.check_flow_gain * block.check_flow_gain
-    check_rg = resistance * check_g
-    cbv_gain = block.cbv_flow_gain
-    reference = p_work if block.port_referenced else block.atmospheric_pa
-    pilot_share = block.pilot_ratio * (p_pilot - reference)
-    crack, span, exponent = block.cbv_crack_pa, block.cbv_span_pa, block.opening_exponent
+    """:func:`link_flow` as a function of the chamber pressure alone, ports and pilot held."""
+    k = block.constants(p_floor=0.0)
 
     def flow(p_chamber: float) -> float:
-        # In through the one-way valve (series_flow of the port's excess).
-        dp = p_work - p_chamber
-        if dp <= 0.0 or check_g <= 0.0:
-            inflow = 0.0
-        else:
-            inflow = 2.0 * dp * check_g / (check_rg + math.sqrt(check_rg * check_rg
-                                                                + 4.0 * dp * check_g))
-        # Out through the counterbalance valve, open by its pilot balance (cbv_opening).
-        opening = min(max((pilot_share + (p_chamber - reference) - crack) / span, 0.0), 1.0)
-        if exponent != 1.0:
-            opening **= exponent
-        gain = cbv_gain * opening
-        g = gain * gain
-        dp = p_chamber - p_work
-        if dp <= 0.0 or g <= 0.0:
-            outflow = 0.0
-        else:
-            rg = resistance * g
-            outflow = 2.0 * dp * g / (rg + math.sqrt(rg * rg + 4.0 * dp * g))
-        return inflow - outflow
+        return float(kn.link_flow(p_chamber, p_work, p_pilot, k, block.cbv_crack_pa,
+                                  block.cbv_span_pa, block.line_resistance))
 
     return flow
 
@@ -195,8 +159,9 @@ def build_up_step(
     """One implicit-Euler step of the build-up integral (Eqs. 21, 23, 24).
 
     Solves ``P = P_prev + dt beta / V (Q_link(P) + motion_inflow)`` for ``P``, where
-    ``motion_inflow = -dV/dt`` (``-A1 x_dot`` piston side, ``+A2 x_dot`` rod side). The residual
-    is strictly increasing in ``P`` (more pressure, less inflow), so the root is unique.
+    ``motion_inflow = -dV/dt`` (``-A1 x_dot`` piston side, ``+A2 x_dot`` rod side), to
+    ``kernel.BUILD_UP_XTOL_PA`` (:func:`.kernel.build_up_step`). The residual is strictly
+    increasing in ``P`` (more pressure, less inflow), so the root is unique.
 
     Args:
         p_previous: Estimate at the previous sample (Pa abs).
@@ -209,28 +174,9 @@ def build_up_step(
         p_pilot: The other work port's pressure, its counterbalance pilot (Pa abs).
         p_floor: Cavitation floor (Pa abs): the estimate never goes below it.
     """
-    if dt <= 0.0:
-        return max(p_previous, p_floor)
-    gain = dt * bulk_modulus_pa / volume_m3
-    flow = link_flow_at(block, p_work, p_pilot)
-
-    def residual(p: float) -> float:
-        return p - p_previous - gain * (flow(p) + motion_inflow_m3s)
-
-    # Bracket: g(P_prev) = -dt beta/V (Q(P_prev) + inflow); the explicit-Euler value P_e lies on
-    # the other side of the root because Q falls with P, so the root lies between the two.
-    start = min(max(p_previous, p_floor), _BUILD_UP_CEILING_PA)
-    g_start = residual(start)
-    if g_start == 0.0:
-        return start
-    explicit = min(max(start - g_start, p_floor), _BUILD_UP_CEILING_PA)
-    g_explicit = residual(explicit)
-    if g_explicit == 0.0 or explicit == start:
-        return explicit
-    if (g_start < 0.0) == (g_explicit < 0.0):  # clipped at the floor or ceiling
-        return explicit
-    low, high = (start, explicit) if start < explicit else (explicit, start)
-    return float(brentq(residual, low, high, xtol=_BRENT_XTOL_PA))
+    return float(kn.build_up_step(p_previous, dt, volume_m3, bulk_modulus_pa, motion_inflow_m3s,
+                                  p_work, p_pilot, block.constants(p_floor=p_floor),
+                                  block.cbv_crack_pa, block.cbv_span_pa, block.line_resistance))
 
 
 class BumplessSource:
@@ -238,34 +184,25 @@ class BumplessSource:
 
     When the algebraic source changes (e.g. build-up -> work port at the start of a motion), the
     offset ``previous estimate - new source`` is remembered and decays as
-    ``exp(-(t - t_switch) / tau)``. Switching TO a build-up needs no blending: the integral
-    starts from the current estimate.
+    ``exp(-(t - t_switch) / tau)`` (:func:`.kernel.bumpless_output`). Switching TO a build-up
+    needs no blending: the integral starts from the current estimate.
     """
 
     def __init__(self, blend_time_s: float) -> None:
         self._tau = blend_time_s
-        self._offset = 0.0
-        self._t_switch = 0.0
+        self._state = np.zeros(2)  # offset, t_switch
 
     def reset(self) -> None:
         """Forget any pending offset."""
-        self._offset = 0.0
+        self._state[0] = 0.0
 
     def switch(self, t: float, previous_estimate: float, new_source_value: float) -> None:
         """Record a hand-over at time ``t`` to a source that now reads ``new_source_value``."""
-        self._offset = previous_estimate - new_source_value if self._tau > 0 else 0.0
-        self._t_switch = t
+        kn.bumpless_switch(self._state, 0, t, previous_estimate, new_source_value, self._tau)
 
     def output(self, t: float, source_value: float) -> float:
         """The blended estimate at ``t`` for the current source value."""
-        if self._offset == 0.0:
-            return source_value
-        elapsed = max(t - self._t_switch, 0.0)
-        decay = math.exp(-elapsed / self._tau)
-        if decay < 1e-9:
-            self._offset = 0.0
-            return source_value
-        return source_value + self._offset * decay
+        return float(kn.bumpless_output(self._state, 0, t, source_value, self._tau))
 
 
 def chamber_sources(

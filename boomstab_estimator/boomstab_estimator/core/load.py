@@ -8,12 +8,13 @@ known through the build-up integral (Eq. 24), which keeps any offset it picked u
 was relieving. The force balance at standstill, ``P1 A1 - P2 A2 = F_L``, gives the pressure the
 sealed chamber must settle to, and :meth:`LoadEstimator.static_pressure` is that target; the
 estimator pulls the built-up chamber towards it with a time constant far longer than a boom
-period, so the oscillation stays and only the mean is corrected.
+period, so the oscillation stays and only the mean is corrected. The per-sample maths is the
+compiled kernel's (:func:`.kernel.static_balance`); this class is its Python face.
 """
 
 from __future__ import annotations
 
-import math
+from boomstab_estimator.core import kernel as kn
 
 __all__ = ['LoadEstimator']
 
@@ -31,7 +32,7 @@ class LoadEstimator:
 
     def net_force(self, p_chamber_piston: float, p_chamber_rod: float) -> float:
         """``(P1 - P_atm) A1 - (P2 - P_atm) A2`` (N, + extends)."""
-        return (p_chamber_piston - self._atm) * self._a1 - (p_chamber_rod - self._atm) * self._a2
+        return float(kn.net_force(p_chamber_piston, p_chamber_rod, self._atm, self._a1, self._a2))
 
     def reset(self, p_chamber_piston: float, p_chamber_rod: float) -> None:
         """Start from the balance of the given (initial) pressures."""
@@ -39,15 +40,16 @@ class LoadEstimator:
 
     def update(self, p_chamber_piston: float, p_chamber_rod: float, dt: float) -> None:
         """Fold one sample taken during a motion into the average."""
-        if dt <= 0.0:
-            return
-        weight = 1.0 - math.exp(-dt / self._tau)
-        self.force_n += weight * (self.net_force(p_chamber_piston, p_chamber_rod) - self.force_n)
+        self.force_n = float(kn.load_average(self.force_n, self.net_force(p_chamber_piston,
+                                                                          p_chamber_rod),
+                                             dt, self._tau))
 
     def static_pressure(self, *, side: str, p_other: float) -> float:
         """Pressure (Pa abs) of ``side`` ('piston' or 'rod') that balances the load at rest."""
         if side == 'piston':
-            return self._atm + (self.force_n + (p_other - self._atm) * self._a2) / self._a1
+            return float(kn.static_pressure_piston(self.force_n, p_other, self._atm, self._a1,
+                                                   self._a2))
         if side == 'rod':
-            return self._atm + ((p_other - self._atm) * self._a1 - self.force_n) / self._a2
+            return float(kn.static_pressure_rod(self.force_n, p_other, self._atm, self._a1,
+                                                self._a2))
         raise ValueError(f"side: must be 'piston' or 'rod', got {side!r}")

@@ -19,8 +19,11 @@ corrections would otherwise flip the mode around a stop):
 from __future__ import annotations
 
 import enum
-import math
 from dataclasses import dataclass
+
+import numpy as np
+
+from boomstab_estimator.core import kernel as kn
 
 __all__ = ['EstimatorMode', 'ModeTracker', 'ModeTrackerSettings']
 
@@ -48,27 +51,45 @@ class ModeTrackerSettings:
 
 
 class ModeTracker:
-    """Section 4.1 mode logic; remembers the last motion and the time of the stop."""
+    """Section 4.1 mode logic; remembers the last motion and the time of the stop.
+
+    The per-sample maths is the compiled kernel's (:func:`.kernel.mode_update`); this class is
+    its Python face, on a state array of the kernel's layout.
+    """
 
     def __init__(self, settings: ModeTrackerSettings) -> None:
         self._settings = settings
+        self._k = np.zeros(kn.N_CONSTANTS)
+        self._k[kn.K_COMMAND_DEADBAND] = settings.command_deadband
+        self._k[kn.K_VALVE_DEADBAND] = settings.valve_deadband
+        self._k[kn.K_REST_SETTLE] = settings.rest_settle_time_s
+        self._k[kn.K_REST_BAND] = settings.rest_steady_band_pa
+        self._k[kn.K_REST_FAST] = settings.rest_fast_filter_rad_s
+        self._k[kn.K_REST_SLOW] = settings.rest_slow_filter_rad_s
         self.reset()
 
     def reset(self) -> None:
         """Back to REST with no memory of a motion."""
-        self.mode = EstimatorMode.REST
-        self.last_motion: EstimatorMode | None = None
-        self._t_stop: float | None = None
-        self._fast: tuple[float, float] | None = None
-        self._slow: tuple[float, float] = (0.0, 0.0)
-        self._envelope: tuple[float, float] = (0.0, 0.0)
+        self._s = kn.initial_state(self._k)
+
+    @property
+    def mode(self) -> EstimatorMode:
+        """Current mode."""
+        return EstimatorMode(int(self._s[kn.S_MODE]))
+
+    @property
+    def last_motion(self) -> EstimatorMode | None:
+        """The last motion (EXTENSION or RETRACTION), None before any."""
+        code = self._s[kn.S_LAST_MOTION]
+        return None if code == kn.NONE else EstimatorMode(int(code))
 
     def steady(self) -> bool:
         """Whether both work-port pressures are currently steady."""
-        if self._fast is None:
+        if self._s[kn.S_FAST_SET] == 0.0:
             return True
         band = self._settings.rest_steady_band_pa
-        return all(envelope <= band for envelope in self._envelope)
+        return bool(self._s[kn.S_ENVELOPE_EXTEND] <= band
+                    and self._s[kn.S_ENVELOPE_RETRACT] <= band)
 
     def update(self, t: float, u_operator: float, p_work_extend: float,
                p_work_retract: float, dt: float, *, valve_opening: float = 0.0) -> EstimatorMode:
@@ -84,49 +105,8 @@ class ModeTracker:
                 valve held open by a controller moves the boom: that is no REST (the stop's
                 settle time restarts), and before any operator motion it counts as one.
         """
-        s = self._settings
-        if self._fast is None:
-            self._fast = (p_work_extend, p_work_retract)
-            self._slow = (p_work_extend, p_work_retract)
-        else:
-            # Exact first-order low-pass steps (stable for any dt >= 0) of each port.
-            fast_decay = math.exp(-s.rest_fast_filter_rad_s * dt)
-            decay = math.exp(-s.rest_slow_filter_rad_s * dt)
-            fast_extend, fast_retract = self._fast
-            slow_extend, slow_retract = self._slow
-            fast_extend = p_work_extend + (fast_extend - p_work_extend) * fast_decay
-            fast_retract = p_work_retract + (fast_retract - p_work_retract) * fast_decay
-            slow_extend = p_work_extend + (slow_extend - p_work_extend) * decay
-            slow_retract = p_work_retract + (slow_retract - p_work_retract) * decay
-            self._fast = (fast_extend, fast_retract)
-            self._slow = (slow_extend, slow_retract)
-            envelope_extend, envelope_retract = self._envelope
-            self._envelope = (max(abs(fast_extend - slow_extend), envelope_extend * decay),
-                              max(abs(fast_retract - slow_retract), envelope_retract * decay))
-        if u_operator > s.command_deadband:
-            self.mode = self.last_motion = EstimatorMode.EXTENSION
-            self._t_stop = None
-        elif u_operator < -s.command_deadband:
-            self.mode = self.last_motion = EstimatorMode.RETRACTION
-            self._t_stop = None
-        else:
-            valve_moves = abs(valve_opening) > s.valve_deadband
-            if valve_moves:
-                if self.last_motion is None:
-                    self.last_motion = (EstimatorMode.EXTENSION if valve_opening > 0
-                                        else EstimatorMode.RETRACTION)
-                self._t_stop = t
-            if self.last_motion is None:
-                self.mode = EstimatorMode.REST
-                return self.mode
-            if self._t_stop is None:
-                self._t_stop = t
-            stop_mode = (EstimatorMode.STOP_AFTER_EXTENSION
-                         if self.last_motion == EstimatorMode.EXTENSION
-                         else EstimatorMode.STOP_AFTER_RETRACTION)
-            settled = t - self._t_stop >= s.rest_settle_time_s
-            self.mode = EstimatorMode.REST if settled and self.steady() else stop_mode
-        return self.mode
+        return EstimatorMode(kn.mode_update(self._s, self._k, t, u_operator, p_work_extend,
+                                            p_work_retract, dt, valve_opening))
 
     def stop_mode_equations(self) -> EstimatorMode:
         """Which stop mode's pressure equations apply now (REST uses the remembered one).
@@ -135,10 +115,5 @@ class ModeTracker:
         port (both counterbalance valves hold), so both chambers are built up from their
         initial values (and follow their ports only if a one-way valve opens).
         """
-        if self.mode in (EstimatorMode.STOP_AFTER_EXTENSION, EstimatorMode.STOP_AFTER_RETRACTION):
-            return self.mode
-        if self.last_motion == EstimatorMode.RETRACTION:
-            return EstimatorMode.STOP_AFTER_RETRACTION
-        if self.last_motion == EstimatorMode.EXTENSION:
-            return EstimatorMode.STOP_AFTER_EXTENSION
-        return EstimatorMode.REST
+        return EstimatorMode(kn.stop_mode_equations(int(self._s[kn.S_MODE]),
+                                                    self._s[kn.S_LAST_MOTION]))

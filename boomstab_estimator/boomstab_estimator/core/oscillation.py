@@ -15,20 +15,24 @@
   lag at 100 rad/s that about cancels the high-pass lead; below the 1 kHz Nyquist limit).
 
 Both filters form one linear state-space system, stepped by the trapezoidal rule (Tustin),
-which is stable for any step and needs no fixed sample rate.
+which is stable for any step and needs no fixed sample rate. The per-sample maths is the
+compiled kernel's (:mod:`.kernel`); the functions and the class here are its Python face.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ['ErrorFilter', 'ideal_velocity', 'normalise']
+from boomstab_estimator.core import kernel as kn
+
+__all__ = ['ErrorFilter', 'error_filter_matrices', 'ideal_velocity', 'normalise']
 
 Array = npt.NDArray[np.float64]
+
+normalise = kn.normalise
 
 
 def ideal_velocity(spool_or_command: float, *, valve_max_flow_m3s: float,
@@ -41,33 +45,44 @@ def ideal_velocity(spool_or_command: float, *, valve_max_flow_m3s: float,
         piston_area_m2: A1 (m^2).
         rod_side_area_m2: A2 (m^2).
     """
-    u = min(max(spool_or_command, -1.0), 1.0)
-    u_positive = u if u > 0.0 else 0.0  # Eq. 36, U_cmd(+ve)
-    u_negative = -u if u < 0.0 else 0.0  # Eq. 36, U_cmd(-ve) = |U_cmd|
-    return (valve_max_flow_m3s * u_positive / piston_area_m2
-            - valve_max_flow_m3s * u_negative / rod_side_area_m2)
+    return float(kn.ideal_velocity(spool_or_command, valve_max_flow_m3s, piston_area_m2,
+                                   rod_side_area_m2))
 
 
-def normalise(value: float, lower: float, upper: float) -> float:
-    """Map ``[lower, 0, upper]`` piecewise-linearly onto ``[-1, 0, 1]`` and clip.
+def error_filter_matrices(*, highpass_cutoff_rad_s: float, highpass_order: int,
+                          derivative_cutoff_rad_s: float
+                          ) -> tuple[Array, Array, Array, Array, float]:
+    """``(A, B, C_error, C_rate, D_rate)`` of the high-pass and the filtered differentiator.
 
-    Piecewise so that zero error stays zero even for an asymmetric range (a PD controller must
-    see no correction without an error); ``lower < 0 < upper`` is required.
+    Raises:
+        ValueError: ``highpass_order`` not 1 or 2.
     """
-    scaled = value / upper if value >= 0.0 else -value / lower
-    return min(max(scaled, -1.0), 1.0)
-
-
-@dataclass(frozen=True)
-class _InputStep:
-    """``0.5 dt B`` of the trapezoidal step at one ``dt``.
-
-    A constant, not filter state: a dataclass, which the closed-loop linearisation of
-    lab/poles.py does not perturb.
-    """
-
-    dt: float
-    half_dt_b: Array
+    wc = highpass_cutoff_rad_s
+    wd = derivative_cutoff_rad_s
+    if highpass_order == 1:
+        # s / (s + wc): x' = -wc x + u, y = u - wc x
+        a_hp = np.array([[-wc]])
+        b_hp = np.array([1.0])
+        c_hp = np.array([-wc])
+    elif highpass_order == 2:
+        # s^2 / (s^2 + sqrt(2) wc s + wc^2), controllable canonical form
+        a_hp = np.array([[0.0, 1.0], [-wc * wc, -math.sqrt(2.0) * wc]])
+        b_hp = np.array([0.0, 1.0])
+        c_hp = np.array([-wc * wc, -math.sqrt(2.0) * wc])
+    else:
+        raise ValueError(f'highpass_order: must be 1 or 2, got {highpass_order!r}')
+    n = a_hp.shape[0]
+    # Append the roll-off state z' = wd (y - z), y = c_hp x + u; dx_error = wd (y - z).
+    a = np.zeros((n + 1, n + 1))
+    a[:n, :n] = a_hp
+    a[n, :n] = wd * c_hp
+    a[n, n] = -wd
+    b = np.zeros(n + 1)
+    b[:n] = b_hp
+    b[n] = wd
+    c_error = np.concatenate([c_hp, [0.0]])
+    c_rate = np.concatenate([wd * c_hp, [-wd]])
+    return a, b, c_error, c_rate, wd
 
 
 class ErrorFilter:
@@ -75,63 +90,24 @@ class ErrorFilter:
 
     def __init__(self, *, highpass_cutoff_rad_s: float, highpass_order: int,
                  derivative_cutoff_rad_s: float) -> None:
-        wc = highpass_cutoff_rad_s
-        wd = derivative_cutoff_rad_s
-        if highpass_order == 1:
-            # s / (s + wc): x' = -wc x + u, y = u - wc x
-            a_hp = np.array([[-wc]])
-            b_hp = np.array([1.0])
-            c_hp = np.array([-wc])
-        elif highpass_order == 2:
-            # s^2 / (s^2 + sqrt(2) wc s + wc^2), controllable canonical form
-            a_hp = np.array([[0.0, 1.0], [-wc * wc, -math.sqrt(2.0) * wc]])
-            b_hp = np.array([0.0, 1.0])
-            c_hp = np.array([-wc * wc, -math.sqrt(2.0) * wc])
-        else:
-            raise ValueError(f'highpass_order: must be 1 or 2, got {highpass_order!r}')
-        n = a_hp.shape[0]
-        # Append the roll-off state z' = wd (y - z), y = c_hp x + u; dx_error = wd (y - z).
-        a = np.zeros((n + 1, n + 1))
-        a[:n, :n] = a_hp
-        a[n, :n] = wd * c_hp
-        a[n, n] = -wd
-        b = np.zeros(n + 1)
-        b[:n] = b_hp
-        b[n] = wd
-        self._a = a
-        self._b = b
-        self._c_error = np.concatenate([c_hp, [0.0]])
-        self._c_rate = np.concatenate([wd * c_hp, [-wd]])
-        self._d_rate = wd
-        self._cached_dt = -1.0
-        self._input_step = _InputStep(dt=-1.0, half_dt_b=0.5 * -1.0 * b)
-        self._lhs_inv: Array = np.eye(n + 1)
-        self._rhs: Array = np.eye(n + 1)
+        self._a, self._b, c_error, c_rate, d_rate = error_filter_matrices(
+            highpass_cutoff_rad_s=highpass_cutoff_rad_s, highpass_order=highpass_order,
+            derivative_cutoff_rad_s=derivative_cutoff_rad_s)
+        self._k = np.zeros(kn.N_CONSTANTS)
+        kn.put_error_filter(self._k, self._a, self._b, c_error, c_rate, d_rate)
+        self._s = np.zeros(kn.N_STATE)
         self.reset()
 
     def reset(self, value: float = 0.0) -> None:
         """Put the filter at steady state for a constant input ``value``."""
         # A constant input leaves a high-pass at zero output: steady state x_ss = -A^-1 B u.
-        self._state: Array = -np.linalg.solve(self._a, self._b) * value
-        self._last_input = value
+        n = self._b.shape[0]
+        self._s[kn.S_FILTER_X:kn.S_FILTER_X + n] = -np.linalg.solve(self._a, self._b) * value
+        self._s[kn.S_FILTER_INPUT] = value
+        self._s[kn.S_FILTER_DT] = -1.0
+        self._s[kn.S_FILTER_STEP_DT] = -1.0
 
     def step(self, x_error: float, dt: float) -> tuple[float, float]:
         """Advance by ``dt`` to the new input; returns ``(x_error_filtered, dx_error)``."""
-        if dt > 0.0:
-            if abs(dt - self._cached_dt) > 1e-9 * dt:  # same period up to rounding of t
-                identity = np.eye(self._a.shape[0])
-                self._lhs_inv = np.asarray(np.linalg.inv(identity - 0.5 * dt * self._a),
-                                           dtype=np.float64)
-                self._rhs = identity + 0.5 * dt * self._a
-                self._cached_dt = dt
-            step = self._input_step
-            if step.dt != dt:  # 0.5 dt B at exactly this dt (the matrices above allow rounding)
-                step = self._input_step = _InputStep(dt=dt, half_dt_b=0.5 * dt * self._b)
-            self._state = self._lhs_inv @ (
-                self._rhs @ self._state + step.half_dt_b * (self._last_input + x_error))
-            self._last_input = x_error
-        # With dt == 0 the state holds; the outputs use the stored input (no step in time).
-        u = self._last_input
-        filtered = float(self._c_error @ self._state) + u
-        rate = float(self._c_rate @ self._state) + self._d_rate * u
-        return filtered, rate
+        filtered, rate = kn.error_filter_step(self._s, self._k, x_error, dt)
+        return float(filtered), float(rate)

@@ -34,6 +34,7 @@ NODE_NAME = 'estimator_node'
 
 _CHAMBER_SOURCES = ('work_port', 'build_up', 'valve_block')
 _INITIAL_SOURCES = ('work_port', 'parameter')
+_IDEAL_COMMAND_SOURCES = ('operator', 'valve')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -68,6 +69,9 @@ class EstimatorParams:
     # the spool's overlapped lands (datasheet); 0 = leak-tight
     x_ideal_through_spool: bool = True  # x_ideal (Eq. 35) sees the nominal spool response
     operator_to_valve_gain: float = 1.0  # valve fraction per operator fraction (headroom)
+    x_ideal_command_source: str = 'operator'  # command x_ideal integrates (Eqs. 35-36):
+    # 'operator' (U_cmd of the operator times operator_to_valve_gain) or 'valve' (the valve
+    # command sent, correction included: the seed's U_cmd, the control valve command signal)
     # --- one-way valves and lines (Eqs. 19-20, 22), linear resistances
     r1_pa_s_m3: float = 2.48309e+08  # Pa s/m^3, R1, one-way valve extension side (identification)
     r_trans_extend_pa_s_m3: float = 2.79039e+09  # Pa s/m^3, R_trans(e) (identification)
@@ -157,6 +161,8 @@ class EstimatorParams:
                 raise ValueError(f'{name}: must be one of {_CHAMBER_SOURCES}')
         if self.cbv_opening_exponent < 1.0:
             raise ValueError('cbv_opening_exponent: must be >= 1 (area grows from cracking)')
+        if self.x_ideal_command_source not in _IDEAL_COMMAND_SOURCES:
+            raise ValueError(f'x_ideal_command_source: must be one of {_IDEAL_COMMAND_SOURCES}')
         if self.initial_pressure_source not in _INITIAL_SOURCES:
             raise ValueError(f'initial_pressure_source: must be one of {_INITIAL_SOURCES}')
         if self.command_deadband >= 1.0:

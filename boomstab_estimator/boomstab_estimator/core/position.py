@@ -14,11 +14,13 @@ Solved for ``x_dot`` they give the velocity with compressibility (Eq. 34 for the
 counterbalance block, which sits at the work-port pressure, so the valve flow is
 ``Q_valve = V_line / beta_line P_w_dot + Q``. With ``V_line = 0`` the functions below are Eqs.
 32-34 exactly. The integration uses the pressure *increments* of one step, so sensor noise
-telescopes instead of accumulating into drift.
+telescopes instead of accumulating into drift. The per-sample maths is the compiled kernel's
+(:mod:`.kernel`); this module is its Python face.
 """
 
 from __future__ import annotations
 
+from boomstab_estimator.core import kernel as kn
 from boomstab_estimator.core.params import EstimatorParams
 
 __all__ = ['chamber_volumes', 'clamp_to_stroke', 'position_increment']
@@ -26,14 +28,15 @@ __all__ = ['chamber_volumes', 'clamp_to_stroke', 'position_increment']
 
 def chamber_volumes(x: float, params: EstimatorParams) -> tuple[float, float]:
     """``(V1, V2)`` in m^3 at position ``x`` (Eqs. 30-31), ``x`` clamped to the stroke."""
-    x = clamp_to_stroke(x, params)
-    return (params.piston_dead_volume_m3 + params.piston_area_m2 * x,
-            params.rod_max_volume_m3 - params.rod_side_area_m2 * x)
+    v1, v2 = kn.chamber_volumes(x, params.piston_dead_volume_m3, params.piston_area_m2,
+                                params.rod_max_volume_m3, params.rod_side_area_m2,
+                                params.stroke_m)
+    return float(v1), float(v2)
 
 
 def clamp_to_stroke(x: float, params: EstimatorParams) -> float:
     """Clamp a position to ``[0, stroke]`` (m)."""
-    return min(max(x, 0.0), params.stroke_m)
+    return float(kn.clamp_to_stroke(x, params.stroke_m))
 
 
 def position_increment(
@@ -70,5 +73,5 @@ def position_increment(
         line, area = params.line_volume_retract_m3, -params.rod_side_area_m2
     else:
         raise ValueError(f"side: must be 'piston' or 'rod', got {side!r}")
-    compressed = volume / bulk * dp_chamber + line / params.bulk_modulus_line_pa * dp_work
-    return (valve_volume_m3 - compressed) / area
+    return float(kn.compressibility_increment(volume, bulk, line, params.bulk_modulus_line_pa,
+                                              area, valve_volume_m3, dp_chamber, dp_work))

@@ -6,15 +6,20 @@ to the spool opening: ``Q = Q_max * x_v`` with ``Q_max`` the flow at full openin
 The spool follows the command through the second-order lag of Eq. 3 (``omega_n``, ``zeta``
 from the datasheet) behind an optional slew-rate limit (full stroke in ``t_fs``), the way a
 proportional valve with electrical position feedback responds to a large step.
+The per-sample maths is the compiled kernel's (:mod:`.kernel`); this module is its Python face.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from boomstab_estimator.core import kernel as kn
+
 __all__ = ['SpoolModel', 'line_flows', 'meter_out_gain', 'supply_pressure', 'valve_flows']
 
-_MAX_WN_DT_PER_SUBSTEP = 0.2  # semi-implicit Euler sub-step size (accuracy ~1 % at 0.2)
+line_flows = kn.line_flows
 
 
 class SpoolModel:
@@ -31,50 +36,32 @@ class SpoolModel:
         self._wn = wn_rad_s
         self._zeta = zeta
         self._rate = 1.0 / full_stroke_time_s if full_stroke_time_s > 0 else math.inf
+        self._state = np.zeros(3)  # reference, position, velocity
         self.reset()
+
+    @property
+    def reference(self) -> float:
+        """Slew-limited reference (fraction)."""
+        return float(self._state[0])
+
+    @property
+    def position(self) -> float:
+        """Spool position x_v (fraction)."""
+        return float(self._state[1])
+
+    @property
+    def velocity(self) -> float:
+        """Spool velocity (1/s)."""
+        return float(self._state[2])
 
     def reset(self, opening: float = 0.0) -> None:
         """Put the spool at rest at ``opening``."""
-        self.reference = opening
-        self.position = opening
-        self.velocity = 0.0
+        self._state[:] = (opening, opening, 0.0)
 
     def step(self, command: float, dt: float) -> float:
         """Advance by ``dt`` holding ``command``; returns the new spool position."""
-        command = min(max(command, -1.0), 1.0)
-        if self._wn <= 0.0 and math.isinf(self._rate):
-            self.reference = self.position = command
-            return command
-        if dt <= 0.0:
-            return self.position
-        if self._wn <= 0.0:
-            self.reference = self._slew(command, dt)
-            self.position = self.reference
-            self.velocity = 0.0
-            return self.position
-        substeps = max(1, math.ceil(self._wn * dt / _MAX_WN_DT_PER_SUBSTEP))
-        h = dt / substeps
-        wn2 = self._wn * self._wn
-        damping = 2.0 * self._zeta * self._wn
-        reference, velocity, position = self.reference, self.velocity, self.position
-        # the slew limit of _slew, written out (one sub-step's largest change of the reference)
-        max_change = self._rate * h
-        limited = not math.isinf(self._rate)
-        for _ in range(substeps):
-            if limited:
-                reference += min(max(command - reference, -max_change), max_change)
-            else:
-                reference = command
-            velocity += h * (wn2 * (reference - position) - damping * velocity)
-            position += h * velocity
-        self.reference, self.velocity, self.position = reference, velocity, position
-        return position
-
-    def _slew(self, command: float, h: float) -> float:
-        if math.isinf(self._rate):
-            return command
-        max_change = self._rate * h
-        return self.reference + min(max(command - self.reference, -max_change), max_change)
+        return float(kn.spool_step(self._state, 0, command, dt, self._wn, self._zeta,
+                                   self._rate))
 
 
 def valve_flows(
@@ -120,36 +107,6 @@ def meter_out_gain(*, valve_max_flow_m3s: float, compensator_dp_pa: float,
     return meter_out_gain_ratio * valve_max_flow_m3s / math.sqrt(compensator_dp_pa)
 
 
-def line_flows(  # noqa: PLR0917
-        spool_position: float, p_work_extend: float, p_work_retract: float,
-        valve_max_flow_m3s: float, compensator_dp_pa: float, k_out: float,
-        tank_pressure_abs_pa: float, supply_pressure_abs_pa: float,
-        centre_leakage_m3_s_pa: float) -> tuple[float, float]:
-    """:func:`valve_flows` with the meter-out gain ``k_out`` given (:func:`meter_out_gain`).
-
-    Positional, for the once-per-sample call of the estimator.
-    """
-    opening = min(max(spool_position, -1.0), 1.0)
-    leak_extend = centre_leakage_m3_s_pa * (p_work_extend - tank_pressure_abs_pa)
-    leak_retract = centre_leakage_m3_s_pa * (p_work_retract - tank_pressure_abs_pa)
-    if opening >= 0.0:
-        q_in = valve_max_flow_m3s * opening * _supply_factor(
-            supply_pressure_abs_pa - p_work_extend, compensator_dp_pa)
-        q_out = k_out * opening * math.sqrt(max(p_work_retract - tank_pressure_abs_pa, 0.0))
-        return q_in - leak_extend, -q_out - leak_retract
-    q_in = valve_max_flow_m3s * -opening * _supply_factor(
-        supply_pressure_abs_pa - p_work_retract, compensator_dp_pa)
-    q_out = k_out * -opening * math.sqrt(max(p_work_extend - tank_pressure_abs_pa, 0.0))
-    return -q_out - leak_extend, q_in - leak_retract
-
-
-def _supply_factor(available_dp: float, compensator_dp_pa: float) -> float:
-    """``sqrt(min(dp, P_PC) / P_PC)``: 1 while the compensator holds its drop (Eq. 1)."""
-    if available_dp >= compensator_dp_pa:
-        return 1.0
-    return math.sqrt(max(available_dp, 0.0) / compensator_dp_pa)
-
-
 def supply_pressure(*, relief_abs_pa: float, relief_override_pa: float, pump_flow_m3s: float,
                     valve_flow_m3s: float) -> float:
     """Pump-line pressure (Pa abs) when the valve's demand leaves the rest over the relief.
@@ -157,5 +114,5 @@ def supply_pressure(*, relief_abs_pa: float, relief_override_pa: float, pump_flo
     The fixed pump's surplus ``Q_pump - Q_valve`` crosses the relief, which opens fully
     ``relief_override_pa`` above its setting, so ``P_s = P_relief + override (1 - Q/Q_pump)``.
     """
-    surplus = max(1.0 - valve_flow_m3s / pump_flow_m3s, 0.0)
-    return relief_abs_pa + relief_override_pa * surplus
+    return float(kn.supply_pressure(relief_abs_pa, relief_override_pa, pump_flow_m3s,
+                                    valve_flow_m3s))
