@@ -11,12 +11,13 @@ period at a time:
 2. The scheduled gains are frozen there: the fuzzy PD's ``kp``, ``kd`` at that instant become
    the fixed gains of a ``pd`` controller with the same headroom (the seed: "linearized at a
    particular operating point").
-3. The state of the discrete loop is the plant's state vector, every float the estimator keeps
-   between calls (found by walking its object graph: filter states, spool models, low-passes,
-   held pressures and position; mode and integer counters stay frozen) and the last valve
-   command (the estimator's input). ``z_{k+1} = F(z_k, u_operator)`` is differentiated by
-   central differences; the eigenvalues ``mu`` of ``dF/dz`` map to continuous poles
-   ``s = ln(mu) / dt``. Floats that do not evolve (constants, time stamps) give ``mu = 1`` or
+3. The state of the discrete loop is the plant's state vector, the estimator's and the
+   controller's evolving real-valued states (their ``continuous_states()`` entries of
+   ``state()``, set back through ``with_state()``: filter states, spool models, low-passes,
+   held pressures and position, time stamps; modes, flags and counters stay frozen) and the
+   last valve command (the estimator's input). ``z_{k+1} = F(z_k, u_operator)`` is
+   differentiated by central differences; the eigenvalues ``mu`` of ``dF/dz`` map to
+   continuous poles ``s = ln(mu) / dt``. Floats that do not evolve (time stamps) give ``mu = 1`` or
    ``0`` and, because ``dF/dz`` is block-triangular in them, cannot move any other pole; they
    are dropped.
    Plant states a hard stop holds (a counterbalance poppet seated or at its full stroke and
@@ -39,12 +40,12 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
+import scipy.linalg
 
 from boomstab_bringup.lab.experiments import LoopSetup, controller_params_for, estimator_params_for
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
@@ -140,91 +141,46 @@ class _Loop:
                            x0=state)
 
 
-def _float_leaves(obj: Any, path: tuple[Any, ...] = (), depth: int = 0
-                  ) -> Iterator[tuple[tuple[Any, ...], float]]:
-    """(path, value) of every finite float kept in an object's attributes, recursively.
+# Indices into the estimator's and the controller's state arrays that a linearisation perturbs.
+_Indices = tuple[tuple[int, ...], tuple[int, ...]]
 
-    Skips dataclass instances (parameters, the last Estimate), enums, ints and bools; walks
-    plain objects, lists, tuples and 1-D numpy arrays.
+
+def _state_indices(loop: _Loop) -> _Indices:
+    """The estimator's and the controller's evolving real-valued states (their own lists).
+
+    The controller's correction low-pass (``correction_lowpass_rad_s``, shipped for
+    pressure_feedback) is held, not perturbed: the shipped Table 5 is linearised that way.
     """
-    if depth > 6:
-        return
-    if isinstance(obj, bool | int) or dataclasses.is_dataclass(obj):
-        return
-    if isinstance(obj, float):
-        if math.isfinite(obj):
-            yield path, obj
-        return
-    if isinstance(obj, np.ndarray):
-        if obj.ndim == 1 and obj.dtype == np.float64:
-            for index, value in enumerate(obj):
-                if math.isfinite(float(value)):
-                    yield (*path, index), float(value)
-        return
-    if isinstance(obj, list | tuple):
-        for index, item in enumerate(obj):
-            yield from _float_leaves(item, (*path, index), depth + 1)
-        return
-    if hasattr(obj, '__dict__') and not isinstance(obj, type):
-        for name, value in vars(obj).items():
-            if name in ('params', '_log', '_settings'):
-                continue
-            yield from _float_leaves(value, (*path, name), depth + 1)
+    return (loop.estimator.continuous_states(),
+            loop.controller.continuous_states(correction_lowpass=False))
 
 
-def _set_leaf(root: Any, path: tuple[Any, ...], value: float) -> None:
-    parents = [root]
-    for key in path[:-1]:
-        holder = parents[-1]
-        parents.append(holder[key] if isinstance(key, int) else getattr(holder, key))
-    last = path[-1]
-    container = parents[-1]
-    if isinstance(container, np.ndarray | list):
-        container[last] = value
-    elif isinstance(container, tuple):
-        items = list(container)
-        items[last] = value
-        _replace(parents[-2], path[-2], tuple(items))
-    else:
-        setattr(container, last, value)
+def _state_of(loop: _Loop, indices: _Indices) -> Array:
+    estimator_indices, controller_indices = indices
+    return np.concatenate([loop.plant.state, loop.estimator.state()[list(estimator_indices)],
+                           loop.controller.state()[list(controller_indices)], [loop.u_valve]])
 
 
-def _replace(holder: Any, key: Any, value: Any) -> None:
-    if isinstance(key, int):
-        holder[key] = value
-    else:
-        setattr(holder, key, value)
-
-
-def _stateful(loop: _Loop) -> list[Any]:
-    """The state kept between steps besides the plant's.
-
-    The estimator's, and the controller's load-pressure high-pass (mode pressure_feedback).
-    """
-    return [loop.estimator, loop.controller._highpass]
-
-
-def _state_of(loop: _Loop, paths: list[tuple[Any, ...]]) -> Array:
-    leaves = dict(_float_leaves(_stateful(loop)))
-    est = [leaves.get(path, math.nan) for path in paths]
-    return np.concatenate([loop.plant.state, np.array(est), [loop.u_valve]])
-
-
-def _loop_with(base: _Loop, z: Array, paths: list[tuple[Any, ...]]) -> _Loop:
+def _loop_with(base: _Loop, z: Array, indices: _Indices) -> _Loop:
     loop = copy.deepcopy(base)
     n = m.N_STATES
     loop.with_plant_state(z[:n])
-    for path, value in zip(paths, z[n:n + len(paths)], strict=True):
-        _set_leaf(_stateful(loop), path, float(value))
+    estimator_indices, controller_indices = indices
+    estimator_state = loop.estimator.state()
+    estimator_state[list(estimator_indices)] = z[n:n + len(estimator_indices)]
+    loop.estimator.with_state(estimator_state)
+    n += len(estimator_indices)
+    controller_state = loop.controller.state()
+    controller_state[list(controller_indices)] = z[n:n + len(controller_indices)]
+    loop.controller.with_state(controller_state)
     loop.u_valve = float(z[-1])
     return loop
 
 
-def _next_state(base: _Loop, z: Array, paths: list[tuple[Any, ...]], u_operator: float
-                ) -> Array:
-    loop = _loop_with(base, z, paths)
+def _next_state(base: _Loop, z: Array, indices: _Indices, u_operator: float) -> Array:
+    loop = _loop_with(base, z, indices)
     loop.step(u_operator)
-    return _state_of(loop, paths)
+    return _state_of(loop, indices)
 
 
 def _held_on_stop(loop: _Loop, z0: Array, z1: Array) -> tuple[int, ...]:
@@ -248,7 +204,7 @@ def _linearise(loop: _Loop, u_operator: float
     The states a hard stop holds (``held``, returned last) are neither perturbed nor kept:
     the arrays are over the remaining states, in their order.
     """
-    paths = [path for path, _ in _float_leaves(_stateful(loop))]
+    paths = _state_indices(loop)
     z0 = _state_of(loop, paths)
     held = _held_on_stop(loop, z0, _next_state(loop, z0, paths, u_operator))
     free = np.array([j for j in range(z0.size) if j not in held])
@@ -273,9 +229,12 @@ def _linearise(loop: _Loop, u_operator: float
 
 def _dominant(jac: Array, b: Array, c: Array, dt: float, spool_wn_rad_s: float
               ) -> tuple[complex, tuple[complex, ...]]:
-    mu, right = np.linalg.eig(jac)
-    left = np.linalg.pinv(right)
-    residues = (c @ right) * (left @ b)
+    # Left and right eigenvectors of each eigenvalue (not the inverse of the right ones: the
+    # held and time-stamp states make that matrix singular, cond ~1e17, and its residues
+    # arbitrary): residue_i = (c v_i)(w_i^H b) / (w_i^H v_i).
+    mu, left, right = scipy.linalg.eig(jac, left=True, right=True)
+    residues = ((c @ right) * (left.conj().T @ b)
+                / np.einsum('ij,ij->j', left.conj(), right))
     poles: list[complex] = []
     best: tuple[float, complex] | None = None
     for z, residue in zip(mu, residues, strict=True):

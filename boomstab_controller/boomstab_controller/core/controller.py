@@ -29,15 +29,15 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
-from typing import Final, Protocol
+from typing import Final, Protocol, Self
 
 import numpy as np
 import numpy.typing as npt
 
+from . import kernel as kn
 from .inference import FuzzyGainScheduler, denormalise_gain
 from .params import ControllerParams
-from .pd import valve_command
-from .pressure_feedback import LoadPressureHighPass, load_pressure
+from .pressure_feedback import LoadPressureHighPass
 from .rules import PAPER_RULE_BASE, RuleBase
 
 __all__ = [
@@ -47,6 +47,7 @@ __all__ = [
     'ControllerInput',
     'ControllerOutput',
     'EstimateLike',
+    'pack_constants',
 ]
 
 _LOG = logging.getLogger(__name__)
@@ -167,13 +168,38 @@ def _saturate(value: float) -> float:
     return min(1.0, max(-1.0, value))
 
 
+def pack_constants(params: ControllerParams, scheduler: FuzzyGainScheduler, *,
+                   pressure_feedback_corner_rad_s: float) -> npt.NDArray[np.float64]:
+    """The kernel's constants array (``kernel.K_*``) for these parameters and rule base."""
+    k = scheduler.constants.copy()
+    k[kn.K_MODE] = kn.MODE_CODES[params.mode]
+    k[kn.K_KP_MIN], k[kn.K_KP_MAX] = params.kp_min, params.kp_max
+    k[kn.K_KD_MIN], k[kn.K_KD_MAX] = params.kd_min, params.kd_max
+    k[kn.K_KP_FIXED], k[kn.K_KD_FIXED] = params.kp_fixed, params.kd_fixed
+    k[kn.K_HEADROOM] = params.command_headroom
+    k[kn.K_LIMIT] = params.correction_limit
+    k[kn.K_X_SCALE] = params.x_error_norm_scale
+    k[kn.K_DX_SCALE] = params.dx_error_norm_scale
+    k[kn.K_PF_GAIN] = params.pressure_feedback_gain
+    k[kn.K_PF_CORNER] = pressure_feedback_corner_rad_s
+    k[kn.K_AREA_RATIO] = params.load_pressure_area_ratio
+    k[kn.K_LOWPASS] = params.correction_lowpass_rad_s
+    return k
+
+
 class Controller:
     """Fuzzy gain-scheduled PD (seed Section 5), fixed PD, load-pressure feedback, or off.
+
+    The controlled step's maths is the compiled kernel's (:mod:`.kernel`); its filters'
+    memories and the counters live in one float array, which :meth:`state` and
+    :meth:`with_state` take and restore.
 
     Args:
         params: Controller parameters; default :class:`ControllerParams` ().
         rule_base: The K'_p and K'_d rule tables; default the seed's Tables 3 and 4.
         logger: Where warnings go; default this module's logger.
+        compiled: Run the numba-compiled kernel (default); False runs the same source in the
+            interpreter (debugging, the kernel tests).
     """
 
     def __init__(
@@ -182,10 +208,16 @@ class Controller:
         *,
         rule_base: RuleBase = PAPER_RULE_BASE,
         logger: logging.Logger | None = None,
+        compiled: bool = True,
     ) -> None:
         self._params = params if params is not None else ControllerParams()
         self._scheduler = FuzzyGainScheduler(rule_base)
-        self._highpass = LoadPressureHighPass(self._params.pressure_feedback_corner_rad_s)
+        # The load-pressure high-pass keeps the corner it was built with (reconfigure leaves it).
+        self._corner = self._params.pressure_feedback_corner_rad_s
+        LoadPressureHighPass(self._corner)  # validates the corner
+        self._k = pack_constants(self._params, self._scheduler,
+                                 pressure_feedback_corner_rad_s=self._corner)
+        self.compiled = compiled
         self._log = logger if logger is not None else _LOG
         self.reset()
 
@@ -200,26 +232,54 @@ class Controller:
         The counters and the fallback state carry on.
         """
         self._params = params
+        self._k = pack_constants(params, self._scheduler,
+                                 pressure_feedback_corner_rad_s=self._corner)
 
     def reset(self) -> None:
         """Clear the counters and the fallback state."""
-        self._updates = 0
-        self._fallback_updates = 0
-        self._fallback_entries = 0
-        self._by_reason = dict.fromkeys(FALLBACK_REASONS, 0)
-        self._operator_rejected = 0
-        self._operator_clipped = 0
-        self._in_fallback = False
-        self._highpass.reset()
-        self._lowpass_t: float | None = None
-        self._lowpass_y = 0.0
+        self._s = kn.initial_state()
+
+    def state(self) -> npt.NDArray[np.float64]:
+        """A snapshot of the complete state (a copy of the kernel's state array)."""
+        return self._s.copy()
+
+    def with_state(self, state: npt.NDArray[np.float64]) -> Self:
+        """Restore a snapshot taken by :meth:`state` (copied in); returns this controller.
+
+        Raises:
+            ValueError: Not a state array of the controller's layout.
+        """
+        array = np.array(state, dtype=np.float64)
+        if array.shape != (kn.N_STATE,):
+            raise ValueError(f'state: must be an array of {kn.N_STATE} floats, '
+                             f'got shape {array.shape}')
+        self._s = array
+        return self
+
+    def continuous_states(self, *, correction_lowpass: bool = True) -> tuple[int, ...]:
+        """Indices into :meth:`state` of the real values that evolve between calls.
+
+        What a linearisation perturbs: the load-pressure high-pass's time stamp and values
+        while it holds a sample, and (``correction_lowpass``) the correction low-pass's; flags
+        and counters are left out.
+        """
+        indices: list[int] = []
+        if self._s[kn.S_HP_SET] != 0.0:
+            indices += [kn.S_HP_T, kn.S_HP_P, kn.S_HP_Y]
+        if correction_lowpass and self._s[kn.S_LP_SET] != 0.0:
+            indices += [kn.S_LP_T, kn.S_LP_Y]
+        return tuple(indices)
 
     def diagnostics(self) -> ControllerDiagnostics:
         """A snapshot of the counters."""
+        s = self._s
         return ControllerDiagnostics(
-            updates=self._updates, fallback_updates=self._fallback_updates,
-            fallback_entries=self._fallback_entries, by_reason=dict(self._by_reason),
-            operator_rejected=self._operator_rejected, operator_clipped=self._operator_clipped)
+            updates=int(s[kn.S_UPDATES]), fallback_updates=int(s[kn.S_FALLBACK_UPDATES]),
+            fallback_entries=int(s[kn.S_FALLBACK_ENTRIES]),
+            by_reason={reason: int(s[kn.S_BY_REASON + i])
+                       for i, reason in enumerate(FALLBACK_REASONS)},
+            operator_rejected=int(s[kn.S_OPERATOR_REJECTED]),
+            operator_clipped=int(s[kn.S_OPERATOR_CLIPPED]))
 
     def scheduled_gains(
         self, x_error_norm: npt.ArrayLike, dx_error_norm: npt.ArrayLike,
@@ -247,7 +307,7 @@ class Controller:
         Returns:
             The valve command and what produced it; ``u_valve`` is always in [-1, 1].
         """
-        self._updates += 1
+        self._s[kn.S_UPDATES] += 1.0
         params = self._params
         u_used = self._sanitise_operator(u_operator)
         conventional = _saturate(params.command_headroom * u_used)
@@ -257,71 +317,37 @@ class Controller:
                                     kd=0.0, correction=0.0, x_error_norm=x_norm,
                                     dx_error_norm=dx_norm, fallback=False)
         reason = self._unusable(t, inputs)
-        if reason is None and inputs is not None and params.mode == 'pressure_feedback':
-            p1 = getattr(inputs, 'p_chamber_piston', math.nan)
-            p2 = getattr(inputs, 'p_chamber_rod', math.nan)
-            if _finite(p1) and _finite(p2):
-                p_hp = self._highpass.update(float(t), load_pressure(
-                    float(p1), float(p2), area_ratio=params.load_pressure_area_ratio))
-                correction = min(params.correction_limit, max(
-                    -params.correction_limit, params.pressure_feedback_gain * p_hp))
-                return self._controlled(t, u_used, correction, kp=0.0, kd=0.0,
-                                        x_norm=x_norm, dx_norm=dx_norm)
-            reason = 'non_finite'
-        elif reason is None and inputs is not None:
-            if params.mode == 'pd':
-                kp, kd = params.kp_fixed, params.kd_fixed
-            else:
-                kp_norm, kd_norm = self._scheduler.normalised_gains_scalar(
-                    _saturate(params.x_error_norm_scale * x_norm),
-                    _saturate(params.dx_error_norm_scale * dx_norm))
-                kp = params.kp_min + kp_norm * (params.kp_max - params.kp_min)
-                kd = params.kd_min + kd_norm * (params.kd_max - params.kd_min)
-            raw = kp * float(inputs.x_error) + kd * float(inputs.dx_error)
-            if math.isfinite(raw):
-                # pd_correction's clip of the same sum
-                limit = params.correction_limit
-                correction = min(limit, max(-limit, raw))
-                return self._controlled(t, u_used, correction, kp=kp, kd=kd, x_norm=x_norm,
-                                        dx_norm=dx_norm)
-            reason = 'non_finite'  # finite inputs whose correction overflows
+        if reason is None and inputs is not None:
+            step = kn.controlled_step if self.compiled else kn.controlled_step_py
+            status, u_valve, kp, kd, correction = step(
+                self._s, self._k, float(t), u_used, float(inputs.x_error),
+                float(inputs.dx_error), x_norm, dx_norm,
+                float(getattr(inputs, 'p_chamber_piston', math.nan)),
+                float(getattr(inputs, 'p_chamber_rod', math.nan)))
+            if status == kn.STATUS_OK:
+                if self._s[kn.S_IN_FALLBACK] != 0.0:
+                    self._log.info('controller: fresh inputs at t=%.6f s, control resumed', t)
+                    self._s[kn.S_IN_FALLBACK] = 0.0
+                return ControllerOutput(t=t, u_valve=u_valve, u_operator=u_used, kp=kp, kd=kd,
+                                        correction=correction, x_error_norm=x_norm,
+                                        dx_error_norm=dx_norm, fallback=False)
+            reason = 'non_finite'  # non-finite pressures, or a correction that overflows
         return self._fallback(t, reason or 'missing', u_used=u_used, conventional=conventional,
                               x_norm=x_norm, dx_norm=dx_norm)
 
-    def _filtered(self, t: float, correction: float) -> float:
-        """The correction through the optional first-order low-pass (exact at the step)."""
-        corner = self._params.correction_lowpass_rad_s
-        if corner <= 0.0:
-            return correction
-        if self._lowpass_t is None or not t > self._lowpass_t:
-            self._lowpass_y = correction
-        else:
-            weight = 1.0 - math.exp(-corner * (t - self._lowpass_t))
-            self._lowpass_y += weight * (correction - self._lowpass_y)
-        self._lowpass_t = t
-        return self._lowpass_y
-
-    def _controlled(self, t: float, u_used: float, correction: float, *, kp: float, kd: float,
-                    x_norm: float, dx_norm: float) -> ControllerOutput:
-        correction = self._filtered(float(t), correction)
-        u_valve = valve_command(u_used, correction, command_headroom=self._params.command_headroom)
-        if self._in_fallback:
-            self._log.info('controller: fresh inputs at t=%.6f s, control resumed', t)
-            self._in_fallback = False
-        return ControllerOutput(t=t, u_valve=u_valve, u_operator=u_used, kp=kp, kd=kd,
-                                correction=correction, x_error_norm=x_norm,
-                                dx_error_norm=dx_norm, fallback=False)
-
     def _fallback(self, t: float, reason: str, *, u_used: float, conventional: float,
                   x_norm: float, dx_norm: float) -> ControllerOutput:
-        self._fallback_updates += 1
-        self._by_reason[reason] += 1
-        self._highpass.reset()
-        self._lowpass_t = None
-        if not self._in_fallback:
-            self._fallback_entries += 1
-            self._in_fallback = True
-        self._warn(self._by_reason[reason],
+        s = self._s
+        s[kn.S_FALLBACK_UPDATES] += 1.0
+        index = kn.S_BY_REASON + FALLBACK_REASONS.index(reason)
+        s[index] += 1.0
+        # The high-pass restarts (at 0) and the low-pass at the next correction.
+        s[kn.S_HP_SET:kn.S_HP_Y + 1] = 0.0
+        s[kn.S_LP_SET] = 0.0
+        if s[kn.S_IN_FALLBACK] == 0.0:
+            s[kn.S_FALLBACK_ENTRIES] += 1.0
+            s[kn.S_IN_FALLBACK] = 1.0
+        self._warn(int(s[index]),
                    'controller: %s inputs at t=%s, falling back to the operator command',
                    reason, t)
         return ControllerOutput(t=t, u_valve=conventional, u_operator=u_used, kp=0.0, kd=0.0,
@@ -330,15 +356,15 @@ class Controller:
 
     def _sanitise_operator(self, u_operator: float) -> float:
         if not _finite(u_operator):
-            self._operator_rejected += 1
-            self._warn(self._operator_rejected,
+            self._s[kn.S_OPERATOR_REJECTED] += 1.0
+            self._warn(int(self._s[kn.S_OPERATOR_REJECTED]),
                        'controller: non-finite operator command %r rejected (used 0)',
                        u_operator)
             return 0.0
         value = float(u_operator)
         if abs(value) > 1.0:
-            self._operator_clipped += 1
-            self._warn(self._operator_clipped,
+            self._s[kn.S_OPERATOR_CLIPPED] += 1.0
+            self._warn(int(self._s[kn.S_OPERATOR_CLIPPED]),
                        'controller: operator command %r outside [-1, 1] clipped', value)
             return _saturate(value)
         return value

@@ -27,6 +27,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from . import kernel as kn
 from .membership import (
     INPUT_SET_FEET,
     INPUT_SET_PEAKS,
@@ -41,6 +42,7 @@ __all__ = [
     'FuzzyGainScheduler',
     'denormalise_gain',
     'normalised_gains_reference',
+    'put_rule_base',
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -59,6 +61,14 @@ def denormalise_gain(k_norm: npt.ArrayLike, k_min: float, k_max: float) -> Float
     return k_min + np.asarray(k_norm, dtype=np.float64) * (k_max - k_min)
 
 
+def put_rule_base(k: FloatArray, rule_base: RuleBase) -> None:
+    """Store the rule tables, the output sets' exponent and the input cells in constants ``k``."""
+    k[kn.K_KP_BIG:kn.K_KP_BIG + kn.N_SETS ** 2] = rule_base.kp_big().ravel()
+    k[kn.K_KD_BIG:kn.K_KD_BIG + kn.N_SETS ** 2] = rule_base.kd_big().ravel()
+    k[kn.K_OUTPUT_EXPONENT] = OUTPUT_SET_EXPONENT
+    k[kn.K_CELLS:kn.K_CELLS + 4 * len(_CELLS)] = np.array(_CELLS).ravel()
+
+
 class FuzzyGainScheduler:
     """The Tables 3-4 rule base, ready to evaluate.
 
@@ -70,8 +80,8 @@ class FuzzyGainScheduler:
         self.rule_base = rule_base
         self._kp_big = rule_base.kp_big()
         self._kd_big = rule_base.kd_big()
-        self._kp_big_rows = tuple(tuple(bool(v) for v in row) for row in self._kp_big)
-        self._kd_big_rows = tuple(tuple(bool(v) for v in row) for row in self._kd_big)
+        self._constants = np.zeros(kn.N_CONSTANTS)
+        put_rule_base(self._constants, rule_base)
 
     def normalised_gains(
         self, x_error_norm: npt.ArrayLike, dx_error_norm: npt.ArrayLike,
@@ -115,40 +125,22 @@ class FuzzyGainScheduler:
         if not (math.isfinite(x_error_norm) and math.isfinite(dx_error_norm)):
             raise ValueError(
                 f'x_error_norm: inputs must be finite, got {x_error_norm!r}, {dx_error_norm!r}')
-        row, x_low, x_high = _cell(x_error_norm)
-        column, dx_low, dx_high = _cell(dx_error_norm)
-        kp_big, kd_big = self._kp_big_rows, self._kd_big_rows
-        total = kp_sum = kd_sum = 0.0
-        for strength, i, j in ((x_low * dx_low, row, column),
-                               (x_low * dx_high, row, column + 1),
-                               (x_high * dx_low, row + 1, column),
-                               (x_high * dx_high, row + 1, column + 1)):
-            exponent = -OUTPUT_SET_EXPONENT * strength
-            decay = math.exp(exponent)
-            rising = -math.expm1(exponent)
-            total += strength
-            kp_sum += strength * (rising if kp_big[i][j] else decay)
-            kd_sum += strength * (rising if kd_big[i][j] else decay)
-        return kp_sum / total, kd_sum / total
+        kp_norm, kd_norm = kn.normalised_gains(x_error_norm, dx_error_norm, self.constants)
+        return float(kp_norm), float(kd_norm)
+
+    @property
+    def constants(self) -> FloatArray:
+        """The kernel's constants array with this rule base (and the set geometry) filled in."""
+        return self._constants
 
 
 # Per cell (lower set index): the lower set's right foot and its falling side's run
 # ``foot_high - peak_low``, the upper set's left foot and its rising side's run
-# ``peak_high - foot_low`` (the breakpoints of the two memberships _cell evaluates).
+# ``peak_high - foot_low`` (the breakpoints of the two memberships kernel.cell evaluates).
 _CELLS: Final = tuple(
     (INPUT_SET_FEET[lower][1], INPUT_SET_FEET[lower][1] - INPUT_SET_PEAKS[lower],
      INPUT_SET_FEET[lower + 1][0], INPUT_SET_PEAKS[lower + 1] - INPUT_SET_FEET[lower + 1][0])
     for lower in range(_LAST_SET))
-
-
-def _cell(value: float) -> tuple[int, float, float]:
-    """Index of the set whose peak is just below ``value`` and the two non-zero memberships."""
-    clipped = min(1.0, max(-1.0, value))
-    lower = min(_LAST_SET - 1, max(0, math.floor((clipped + 1.0) * 3.0)))
-    foot_high, falling_run, foot_low, rising_run = _CELLS[lower]
-    membership_low = (foot_high - clipped) / falling_run
-    membership_high = (clipped - foot_low) / rising_run
-    return (lower, min(1.0, max(0.0, membership_low)), min(1.0, max(0.0, membership_high)))
 
 
 def _triangle_scalar(x: float, a: float, b: float, c: float) -> float:

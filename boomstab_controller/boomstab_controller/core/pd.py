@@ -11,11 +11,9 @@ command headroom; the sum is saturated to the valve's range [-1, 1]:
 
 from __future__ import annotations
 
+from . import kernel as kn
+
 __all__ = ['pd_correction', 'valve_command']
-
-
-def _clip(value: float, low: float, high: float) -> float:
-    return min(high, max(low, value))
 
 
 def pd_correction(
@@ -33,7 +31,7 @@ def pd_correction(
     Returns:
         The correction as a valve fraction in [-correction_limit, correction_limit].
     """
-    return _clip(kp * x_error + kd * dx_error, -correction_limit, correction_limit)
+    return float(kn.pd_correction(x_error, dx_error, kp, kd, correction_limit))
 
 
 def valve_command(u_operator: float, correction: float, *, command_headroom: float) -> float:
@@ -47,4 +45,4 @@ def valve_command(u_operator: float, correction: float, *, command_headroom: flo
     Returns:
         The valve command in [-1, 1].
     """
-    return _clip(command_headroom * u_operator + correction, -1.0, 1.0)
+    return float(kn.valve_command(u_operator, correction, command_headroom))

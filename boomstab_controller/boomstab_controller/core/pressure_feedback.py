@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import math
 
+from . import kernel as kn
+
 __all__ = ['LoadPressureHighPass', 'load_pressure']
 
 
@@ -34,7 +36,7 @@ def load_pressure(p_chamber_piston: float, p_chamber_rod: float, *, area_ratio: 
         p_chamber_rod: Rod-side chamber pressure P2 (Pa, same reference).
         area_ratio: Annulus area over piston area, A2/A1 (-).
     """
-    return p_chamber_piston - area_ratio * p_chamber_rod
+    return float(kn.load_pressure(p_chamber_piston, p_chamber_rod, area_ratio))
 
 
 class LoadPressureHighPass:
@@ -48,23 +50,17 @@ class LoadPressureHighPass:
         if not (math.isfinite(corner_rad_s) and corner_rad_s > 0.0):
             raise ValueError(f'corner_rad_s: must be finite and > 0, got {corner_rad_s!r}')
         self._corner = corner_rad_s
+        self._state = kn.initial_state()
         self.reset()
 
     def reset(self) -> None:
         """Forget the history: the next update returns 0."""
-        self._t_last: float | None = None
-        self._p_last = 0.0
-        self._y = 0.0
+        self._state[kn.S_HP_SET:kn.S_HP_Y + 1] = 0.0
 
     def update(self, t: float, p_load: float) -> float:
         """The high-passed load pressure (Pa) at time ``t`` (s).
 
-        A call with a time not after the previous one restarts the filter (returns 0).
+        :func:`.kernel.load_pressure_highpass`: a call with a time not after the previous one
+        restarts the filter (returns 0).
         """
-        if self._t_last is None or not t > self._t_last:
-            self._t_last, self._p_last, self._y = t, p_load, 0.0
-            return 0.0
-        dt = t - self._t_last
-        self._y = (self._y + p_load - self._p_last) / (1.0 + self._corner * dt)
-        self._t_last, self._p_last = t, p_load
-        return self._y
+        return float(kn.load_pressure_highpass(self._state, t, p_load, self._corner))

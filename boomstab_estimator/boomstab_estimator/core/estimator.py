@@ -176,10 +176,10 @@ class Estimator:
     def __init__(self, params: EstimatorParams, *, compiled: bool = True) -> None:
         self.params = params
         self.compiled = compiled
-        self._step = kn.estimator_step if compiled else kn.estimator_step_py
         self._k = pack_constants(params)
         self._s = kn.initial_state(self._k)
         self._end_stops_logged = 0.0
+        self.reset()
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
@@ -204,6 +204,36 @@ class Estimator:
         self._s = array
         self._end_stops_logged = float(array[kn.S_END_STOPS])
         return self
+
+    def continuous_states(self) -> tuple[int, ...]:
+        """Indices into :meth:`state` of the real values that evolve between calls.
+
+        What a linearisation perturbs: time stamps, the filters', spools' and mode logic's
+        states, pressures, flows, position, the learnt load, the deferred increment while one is
+        held and the stop's time while a stop lasts. Codes, flags, counters, the error filter's
+        cached matrices and the last outputs are left out.
+        """
+        s = self._s
+        n_filter = int(self._k[kn.K_FILTER_N])
+        indices = [kn.S_T]
+        if math.isfinite(s[kn.S_T_STOP]):
+            indices.append(kn.S_T_STOP)
+        if s[kn.S_FAST_SET] != 0.0:
+            indices += [kn.S_FAST_EXTEND, kn.S_FAST_RETRACT]
+        indices += [kn.S_SLOW_EXTEND, kn.S_SLOW_RETRACT, kn.S_ENVELOPE_EXTEND,
+                    kn.S_ENVELOPE_RETRACT]
+        indices += range(kn.S_SPOOL, kn.S_SPOOL + 3)
+        indices += range(kn.S_SPOOL_IDEAL, kn.S_SPOOL_IDEAL + 3)
+        indices += range(kn.S_FILTER_X, kn.S_FILTER_X + n_filter)
+        indices += [kn.S_FILTER_INPUT, kn.S_FILTER_DT]
+        indices += [kn.S_BLEND_PISTON, kn.S_BLEND_PISTON + 1, kn.S_BLEND_ROD, kn.S_BLEND_ROD + 1]
+        indices += range(kn.S_P_WORK_EXTEND, kn.S_P_ROD + 1)
+        indices += [kn.S_LOAD_FORCE, kn.S_X_HAT, kn.S_X_IDEAL, kn.S_V_HAT, kn.S_STALL_START,
+                    kn.S_X_SHIFT]
+        if s[kn.S_HOLD_SET] != 0.0:
+            indices += range(kn.S_HOLD + 1, kn.S_HOLD + 7)
+        indices += [kn.S_HOLD_START, kn.S_GATE_START]
+        return tuple(indices)
 
     @property
     def mode(self) -> EstimatorMode:
@@ -284,8 +314,9 @@ class Estimator:
         reason = self._sample_ok(t, p_work_extend, p_work_retract, u_operator, u_valve)
         if reason is not None:
             return self._reject(t, reason)
-        self._step(self._s, self._k, float(t), float(p_work_extend), float(p_work_retract),
-                   float(u_operator), float(u_valve))
+        step = kn.estimator_step if self.compiled else kn.estimator_step_py
+        step(self._s, self._k, float(t), float(p_work_extend), float(p_work_retract),
+             float(u_operator), float(u_valve))
         if self._s[kn.S_END_STOPS] != self._end_stops_logged:
             self._end_stops_logged = float(self._s[kn.S_END_STOPS])
             _LOG.debug('end stop recognised at t=%.3f s: x_hat -> %.4f m', t,

@@ -1,0 +1,247 @@
+"""The controller's per-sample maths as plain functions on explicit arrays, numba-compiled.
+
+The plant's and the estimator's pattern (:mod:`boomstab_sim.core.integrator`,
+:mod:`boomstab_estimator.core.kernel`): every function below is plain Python marked
+``register_jitable``; :func:`controlled_step` is the same source compiled with
+``numba.njit(cache=True)`` and :func:`controlled_step_py` runs it in the interpreter. All the
+compiled source lives in this one module, so numba's cache follows its edits.
+
+What it computes, for a step whose inputs the caller has found usable: the gains (fixed, or
+the Tables 3-4 rule base of :mod:`.inference` on the scaled normalised inputs), the PD
+correction ``clip(kp x_error + kd dx_error, +-limit)`` or the load-pressure feedback
+``clip(gain * HP(P1 - (A2/A1) P2))`` (:mod:`.pressure_feedback`), the optional low-pass of
+the correction, and ``u_valve = clip(headroom u_operator + correction, -1, 1)``
+(:mod:`.pd`). The constants are one float array (``K_*``, :func:`pack_constants`), the state
+another (``S_*``, :func:`initial_state`): the filters' memories and the controller's counters.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import cast
+
+import numpy as np
+import numpy.typing as npt
+from numba import njit
+from numba.extending import register_jitable
+
+Array = npt.NDArray[np.float64]
+
+__all__ = [
+    'controlled_step',
+    'controlled_step_py',
+    'initial_state',
+]
+
+MODE_OFF = 0
+MODE_PD = 1
+MODE_FUZZY_PD = 2
+MODE_PRESSURE_FEEDBACK = 3
+MODE_CODES = {'off': MODE_OFF, 'pd': MODE_PD, 'fuzzy_pd': MODE_FUZZY_PD,
+              'pressure_feedback': MODE_PRESSURE_FEEDBACK}
+STATUS_OK = 0
+STATUS_NON_FINITE = 1  # finite inputs whose correction is not (or non-finite pressures)
+
+N_SETS = 7  # input sets NB..PB (membership.INPUT_SET_PEAKS)
+
+# --- constants array
+K_MODE = 0
+K_KP_MIN = 1  # 1/m
+K_KP_MAX = 2  # 1/m
+K_KD_MIN = 3  # s/m
+K_KD_MAX = 4  # s/m
+K_KP_FIXED = 5  # 1/m
+K_KD_FIXED = 6  # s/m
+K_HEADROOM = 7
+K_LIMIT = 8  # valve fraction
+K_X_SCALE = 9
+K_DX_SCALE = 10
+K_PF_GAIN = 11  # 1/Pa
+K_PF_CORNER = 12  # rad/s
+K_AREA_RATIO = 13
+K_LOWPASS = 14  # rad/s, 0 = none
+K_OUTPUT_EXPONENT = 15  # the 4 of the output sets (membership.OUTPUT_SET_EXPONENT)
+K_KP_BIG = 16  # 49: 1 where Table 3's rule (row x̄, column Δx̄) says B
+K_KD_BIG = K_KP_BIG + N_SETS * N_SETS  # 49: Table 4
+K_CELLS = K_KD_BIG + N_SETS * N_SETS  # 6 x 4: foot_high, falling_run, foot_low, rising_run
+N_CONSTANTS = K_CELLS + 4 * (N_SETS - 1)
+
+# --- state array
+S_HP_SET = 0  # the load-pressure high-pass has a previous sample
+S_HP_T = 1  # s
+S_HP_P = 2  # Pa
+S_HP_Y = 3  # Pa
+S_LP_SET = 4  # the correction's low-pass has a previous sample
+S_LP_T = 5  # s
+S_LP_Y = 6  # valve fraction
+S_IN_FALLBACK = 7
+S_UPDATES = 8
+S_FALLBACK_UPDATES = 9
+S_FALLBACK_ENTRIES = 10
+S_OPERATOR_REJECTED = 11
+S_OPERATOR_CLIPPED = 12
+S_BY_REASON = 13  # one counter per controller.FALLBACK_REASONS
+N_REASONS = 5
+N_STATE = S_BY_REASON + N_REASONS
+
+
+def initial_state() -> Array:
+    """The state after a reset: filters empty, counters zero, not in fallback."""
+    return np.zeros(N_STATE)
+
+
+@register_jitable
+def saturate(value: float) -> float:
+    """Clip to [-1, 1]."""
+    return min(1.0, max(-1.0, value))
+
+
+@register_jitable
+def valve_command(u_operator: float, correction: float, command_headroom: float) -> float:
+    """``clip(command_headroom * u_operator + correction, -1, 1)``."""
+    return min(1.0, max(-1.0, command_headroom * u_operator + correction))
+
+
+@register_jitable
+def pd_correction(x_error: float, dx_error: float, kp: float, kd: float,
+                  correction_limit: float) -> float:
+    """``kp x_error + kd dx_error``, limited to +-``correction_limit``."""
+    return min(correction_limit, max(-correction_limit, kp * x_error + kd * dx_error))
+
+
+@register_jitable
+def cell(value: float, k: Array) -> tuple[int, float, float]:
+    """Index of the input set whose peak is just below ``value`` and the two memberships.
+
+    With neighbouring triangles crossing at 0.5, a (clipped) input lies between two adjacent
+    peaks and only those two sets can be non-zero.
+    """
+    clipped = min(1.0, max(-1.0, value))
+    lower = min(N_SETS - 2, max(0, math.floor((clipped + 1.0) * 3.0)))
+    at = K_CELLS + 4 * lower
+    membership_low = (k[at] - clipped) / k[at + 1]
+    membership_high = (clipped - k[at + 2]) / k[at + 3]
+    return lower, min(1.0, max(0.0, membership_low)), min(1.0, max(0.0, membership_high))
+
+
+@register_jitable
+def normalised_gains(x_error_norm: float, dx_error_norm: float,
+                     k: Array) -> tuple[float, float]:
+    """K'_p and K'_d of the rule base for one pair of inputs (:mod:`.inference`).
+
+    From the at most four rules that can fire: product strength, each rule's output set
+    inverted at its strength, strength-weighted mean.
+    """
+    row, x_low, x_high = cell(x_error_norm, k)
+    column, dx_low, dx_high = cell(dx_error_norm, k)
+    total = 0.0
+    kp_sum = 0.0
+    kd_sum = 0.0
+    for corner in range(4):
+        i = row + (corner >> 1)
+        j = column + (corner & 1)
+        strength = (x_high if corner >> 1 else x_low) * (dx_high if corner & 1 else dx_low)
+        exponent = -k[K_OUTPUT_EXPONENT] * strength
+        decay = math.exp(exponent)
+        rising = -math.expm1(exponent)
+        total += strength
+        kp_sum += strength * (rising if k[K_KP_BIG + N_SETS * i + j] != 0.0 else decay)
+        kd_sum += strength * (rising if k[K_KD_BIG + N_SETS * i + j] != 0.0 else decay)
+    return kp_sum / total, kd_sum / total
+
+
+@register_jitable
+def load_pressure(p_chamber_piston: float, p_chamber_rod: float, area_ratio: float) -> float:
+    """``P1 - area_ratio * P2`` (Pa): the force on the piston per piston area."""
+    return p_chamber_piston - area_ratio * p_chamber_rod
+
+
+@register_jitable
+def load_pressure_highpass(s: Array, t: float, p_load: float, corner_rad_s: float) -> float:
+    """First-order high-pass ``s / (s + corner)`` of the load pressure at the caller's stamps.
+
+    A call with a time not after the previous one restarts the filter (returns 0).
+    """
+    if s[S_HP_SET] == 0.0 or not t > s[S_HP_T]:
+        s[S_HP_SET], s[S_HP_T], s[S_HP_P], s[S_HP_Y] = 1.0, t, p_load, 0.0
+        return 0.0
+    dt = t - s[S_HP_T]
+    y = (s[S_HP_Y] + p_load - s[S_HP_P]) / (1.0 + corner_rad_s * dt)
+    s[S_HP_T], s[S_HP_P], s[S_HP_Y] = t, p_load, y
+    return float(y)
+
+
+@register_jitable
+def correction_lowpass(s: Array, t: float, correction: float, corner_rad_s: float) -> float:
+    """The correction through the first-order low-pass (exact at the step); 0 rad/s = none.
+
+    Restarts at the current correction when it has no previous sample or time did not advance.
+    """
+    if corner_rad_s <= 0.0:
+        return correction
+    if s[S_LP_SET] == 0.0 or not t > s[S_LP_T]:
+        s[S_LP_Y] = correction
+    else:
+        weight = 1.0 - math.exp(-corner_rad_s * (t - s[S_LP_T]))
+        s[S_LP_Y] += weight * (correction - s[S_LP_Y])
+    s[S_LP_SET] = 1.0
+    s[S_LP_T] = t
+    return float(s[S_LP_Y])
+
+
+@register_jitable
+def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: PLR0917
+                     x_error: float, dx_error: float, x_error_norm: float,
+                     dx_error_norm: float, p_chamber_piston: float,
+                     p_chamber_rod: float) -> tuple[int, float, float, float, float]:
+    """One controlled step (mode pd, fuzzy_pd or pressure_feedback) on usable inputs.
+
+    Args:
+        s: State (updated in place).
+        k: Constants.
+        t: Update time (s).
+        u_operator: Operator's command as used (finite, in [-1, 1]).
+        x_error: High-passed position error (m).
+        dx_error: Its derivative (m/s).
+        x_error_norm: Normalised error seen, in [-1, 1].
+        dx_error_norm: Normalised derivative seen, in [-1, 1].
+        p_chamber_piston: P1 estimate (Pa abs; NaN: not given), pressure feedback only.
+        p_chamber_rod: P2 estimate (Pa abs), likewise.
+
+    Returns:
+        ``(status, u_valve, kp, kd, correction)``; on ``STATUS_NON_FINITE`` the caller falls
+        back and the rest is meaningless.
+    """
+    mode = int(k[K_MODE])
+    limit = k[K_LIMIT]
+    kp = 0.0
+    kd = 0.0
+    if mode == MODE_PRESSURE_FEEDBACK:
+        if not (math.isfinite(p_chamber_piston) and math.isfinite(p_chamber_rod)):
+            return STATUS_NON_FINITE, 0.0, 0.0, 0.0, 0.0
+        p_hp = load_pressure_highpass(
+            s, t, load_pressure(p_chamber_piston, p_chamber_rod, k[K_AREA_RATIO]),
+            k[K_PF_CORNER])
+        correction = min(limit, max(-limit, k[K_PF_GAIN] * p_hp))
+    else:
+        if mode == MODE_PD:
+            kp, kd = k[K_KP_FIXED], k[K_KD_FIXED]
+        else:
+            kp_norm, kd_norm = normalised_gains(saturate(k[K_X_SCALE] * x_error_norm),
+                                                saturate(k[K_DX_SCALE] * dx_error_norm), k)
+            kp = k[K_KP_MIN] + kp_norm * (k[K_KP_MAX] - k[K_KP_MIN])
+            kd = k[K_KD_MIN] + kd_norm * (k[K_KD_MAX] - k[K_KD_MIN])
+        raw = kp * x_error + kd * dx_error
+        if not math.isfinite(raw):
+            return STATUS_NON_FINITE, 0.0, 0.0, 0.0, 0.0
+        correction = min(limit, max(-limit, raw))
+    correction = correction_lowpass(s, t, correction, k[K_LOWPASS])
+    return (STATUS_OK, valve_command(u_operator, correction, k[K_HEADROOM]), float(kp),
+            float(kd), float(correction))
+
+
+StepFunction = Callable[[Array, Array, float, float, float, float, float, float, float, float],
+                        tuple[int, float, float, float, float]]
+controlled_step_py = cast(StepFunction, _controlled_step)
+controlled_step = cast(StepFunction, njit(cache=True)(_controlled_step))
