@@ -11,6 +11,7 @@ import pytest
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_controller.core import kernel as kn
 from boomstab_controller.core.inference import FuzzyGainScheduler, normalised_gains_reference
+from boomstab_controller.core.supervision import SensorMonitor, SupervisionParams
 
 MODES = ('off', 'pd', 'fuzzy_pd', 'pressure_feedback')
 
@@ -80,3 +81,40 @@ def test_kernel_gains_equal_the_reference_rule_loop():
             ours = kn.normalised_gains(float(x), float(dx), k)
             assert ours == pytest.approx(normalised_gains_reference(float(x), float(dx)),
                                          abs=1e-12)
+
+
+def test_exact_sum_is_math_fsum():
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        values = rng.normal(60e5, 2e5, size=int(rng.integers(1, 40)))
+        values[rng.random(values.size) < 0.1] *= -1e-3
+        assert kn.exact_sum(values, 0, values.size) == math.fsum(values)
+    assert kn.exact_sum(np.array([1.0, 1e100, 1.0, -1e100]), 0, 4) == 2.0
+
+
+def test_sensor_tests_compiled_equal_plain():
+    """Both ports' tests, compiled and plain, on readings that trip every test."""
+    params = SupervisionParams()
+    rng = np.random.default_rng(3)
+    compiled, plain = SensorMonitor(params), SensorMonitor(params, compiled=False)
+    seen = set()
+    for k in range(6000):
+        base = 30e5 + 1e5 * math.sin(k * 1e-3)
+        extend = base + 0.6e5 * rng.standard_normal()
+        retract = 10e5 + 0.6e5 * rng.standard_normal()
+        if 1000 <= k < 1020:
+            retract = 12e5  # stuck
+        if k == 2000:
+            extend += 50e5  # a jump
+        if 3000 <= k < 3100:
+            extend += 20e5 * rng.standard_normal()  # noise burst
+        if k >= 4000:
+            retract = 10e5 + 5000.0 * (k - 4000)  # drift while the valve is closed
+        u_valve = 0.5 if k < 3500 else 0.0
+        pressures = (None if k == 2500 else extend, retract)
+        a = compiled.check(pressures, u_valve, step=k)
+        b = plain.check(pressures, u_valve, step=k)
+        assert a == b, k
+        seen.add(a)
+    assert {'sensor_jump', 'sensor_stuck', 'sensor_noise', 'sensor_drift',
+            'sensor_missing'} <= seen

@@ -32,6 +32,9 @@ __all__ = [
     'controlled_step',
     'controlled_step_py',
     'initial_state',
+    'sensor_port_check',
+    'sensor_port_check_py',
+    'sensor_port_state',
 ]
 
 MODE_OFF = 0
@@ -241,7 +244,178 @@ def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: P
             float(kd), float(correction))
 
 
+# ---------------------------------------------------------------------- sensor tests
+# (supervision.SensorMonitor): the per-step plausibility tests of one work-port transducer.
+SENSOR_OK = 0
+SENSOR_JUMP = 1
+SENSOR_STUCK = 2
+SENSOR_NOISE = 3
+SENSOR_DRIFT = 4
+
+# constants of the sensor tests (their own array, supervision.sensor_constants)
+Q_MAX_STEP = 0  # Pa per period
+Q_STUCK_SAMPLES = 1
+Q_NOISE_WINDOW = 2  # samples
+Q_NOISE_RMS = 3  # Pa
+Q_REST_WINDOW = 4  # samples
+Q_PERIOD = 5  # s
+Q_REST_TAU_MIN = 6  # s
+Q_REST_P_EQ_LOW = 7  # Pa abs
+Q_REST_P_EQ_HIGH = 8  # Pa abs
+Q_REST_BAND = 9  # Pa
+N_SENSOR_CONSTANTS = 10
+
+# one port's block of the sensor state (sensor_port_state)
+P_HISTORY_COUNT = 0
+P_HISTORY_HEAD = 1  # next slot written
+P_REPEATS = 2
+P_REST_COUNT = 3
+P_REST_HEAD = 4
+P_REST_P0_SET = 5
+P_REST_P0 = 6  # Pa abs
+P_REST_STEPS = 7  # full windows since the one that gave p0
+P_BUFFERS = 8  # history (noise window + 2 readings), then the rest window
+
+
+def sensor_port_state(q: Array) -> Array:
+    """An empty state block of one port for the sensor constants ``q``."""
+    return np.zeros(P_BUFFERS + int(q[Q_NOISE_WINDOW]) + 2 + int(q[Q_REST_WINDOW]))
+
+
+@register_jitable
+def exact_sum(values: Array, start: int, count: int) -> float:
+    """The correctly rounded sum of ``values[start:start + count]`` (finite), as ``math.fsum``.
+
+    Shewchuk's exact partials, then the round-half-even correction of the last partials.
+    """
+    partials = np.empty(count + 1)
+    n = 0
+    for index in range(start, start + count):
+        x = values[index]
+        i = 0
+        for j in range(n):
+            y = partials[j]
+            if abs(x) < abs(y):
+                x, y = y, x
+            hi = x + y
+            lo = y - (hi - x)
+            if lo != 0.0:
+                partials[i] = lo
+                i += 1
+            x = hi
+        n = i
+        partials[n] = x
+        n += 1
+    if n == 0:
+        return 0.0
+    n -= 1
+    hi = partials[n]
+    lo = 0.0
+    while n > 0:
+        x = hi
+        n -= 1
+        y = partials[n]
+        hi = x + y
+        lo = y - (hi - x)
+        if lo != 0.0:
+            break
+    if n > 0 and ((lo < 0.0 and partials[n - 1] < 0.0) or (lo > 0.0 and partials[n - 1] > 0.0)):
+        y = lo * 2.0
+        x = hi + y
+        if y == x - hi:
+            hi = x
+    return float(hi)
+
+
+@register_jitable
+def rest_envelope_bounds(t_s: float, p0_pa: float, tau_min_s: float,  # noqa: PLR0917
+                         p_eq_low_pa: float, p_eq_high_pa: float,
+                         band_pa: float) -> tuple[float, float]:
+    """``(lower, upper)`` a healthy port's windowed mean stays in (supervision.rest_envelope)."""
+    decay = math.exp(-t_s / tau_min_s)
+    upper = max(p0_pa, p_eq_high_pa - (p_eq_high_pa - p0_pa) * decay)
+    lower = min(p0_pa, p_eq_low_pa + (p0_pa - p_eq_low_pa) * decay)
+    return lower - band_pa, upper + band_pa
+
+
+@register_jitable
+def sensor_port_restart(m: Array) -> None:
+    """Forget the port's history (the next reading does not follow the last one)."""
+    m[P_HISTORY_COUNT] = m[P_HISTORY_HEAD] = m[P_REPEATS] = 0.0
+    sensor_port_end_rest(m)
+
+
+@register_jitable
+def sensor_port_end_rest(m: Array) -> None:
+    """Leave the rest test: its window and its mean at arming are forgotten."""
+    m[P_REST_COUNT] = m[P_REST_HEAD] = m[P_REST_P0_SET] = m[P_REST_STEPS] = 0.0
+
+
+@register_jitable
+def _sensor_port_check(m: Array, q: Array, reading: float, valve_open: bool,
+                       at_rest: bool) -> int:
+    """The first failed test of one finite reading (``SENSOR_*``), updating the port's state.
+
+    Jump (more than the largest step from the previous reading), stuck (the same reading
+    ``stuck_samples`` times with the valve open), noise (RMS of the second difference over the
+    window), drift at rest (the windowed mean outside :func:`rest_envelope_bounds`).
+    """
+    window = int(q[Q_NOISE_WINDOW])
+    size = window + 2
+    count = int(m[P_HISTORY_COUNT])
+    head = int(m[P_HISTORY_HEAD])
+    reason = SENSOR_OK
+    if count > 0:
+        previous = m[P_BUFFERS + (head - 1) % size]
+        if abs(reading - previous) > q[Q_MAX_STEP]:
+            reason = SENSOR_JUMP
+        m[P_REPEATS] = m[P_REPEATS] + 1.0 if reading == previous and valve_open else 0.0
+        if m[P_REPEATS] >= q[Q_STUCK_SAMPLES] - 1 and reason == SENSOR_OK:
+            reason = SENSOR_STUCK
+    m[P_BUFFERS + head] = reading
+    head = (head + 1) % size
+    count = min(count + 1, size)
+    m[P_HISTORY_HEAD] = head
+    m[P_HISTORY_COUNT] = count
+    if count >= size:
+        # oldest first: the slot after the newest
+        total = 0.0
+        for i in range(2, size):
+            v0 = m[P_BUFFERS + (head + i - 2) % size]
+            v1 = m[P_BUFFERS + (head + i - 1) % size]
+            v2 = m[P_BUFFERS + (head + i) % size]
+            d = v2 - 2 * v1 + v0
+            total += d * d
+        rms = math.sqrt(total / (size - 2))
+        if rms > q[Q_NOISE_RMS] and reason == SENSOR_OK:
+            reason = SENSOR_NOISE
+    if at_rest:
+        rest = int(q[Q_REST_WINDOW])
+        at = P_BUFFERS + size
+        m[at + int(m[P_REST_HEAD])] = reading
+        m[P_REST_HEAD] = (m[P_REST_HEAD] + 1) % rest
+        m[P_REST_COUNT] = min(m[P_REST_COUNT] + 1, rest)
+        if m[P_REST_COUNT] == rest:
+            mean = exact_sum(m, at, rest) / rest
+            if m[P_REST_P0_SET] == 0.0:
+                m[P_REST_P0_SET] = 1.0
+                m[P_REST_P0] = mean
+            else:
+                m[P_REST_STEPS] += 1.0
+                lower, upper = rest_envelope_bounds(
+                    m[P_REST_STEPS] * q[Q_PERIOD], m[P_REST_P0], q[Q_REST_TAU_MIN],
+                    q[Q_REST_P_EQ_LOW], q[Q_REST_P_EQ_HIGH], q[Q_REST_BAND])
+                if not lower <= mean <= upper and reason == SENSOR_OK:
+                    reason = SENSOR_DRIFT
+    else:
+        sensor_port_end_rest(m)
+    return reason
+
+
 StepFunction = Callable[[Array, Array, float, float, float, float, float, float, float, float],
                         tuple[int, float, float, float, float]]
 controlled_step_py = cast(StepFunction, _controlled_step)
 controlled_step = cast(StepFunction, njit(cache=True)(_controlled_step))
+SensorFunction = Callable[[Array, Array, float, bool, bool], int]
+sensor_port_check_py = cast(SensorFunction, _sensor_port_check)
+sensor_port_check = cast(SensorFunction, njit(cache=True)(_sensor_port_check))

@@ -64,12 +64,15 @@ at start-up) it engages at the first usable step.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Final
 
+import numpy as np
+import numpy.typing as npt
+
+from . import kernel as kn
 from .controller import Controller, ControllerInput, ControllerOutput
 
 __all__ = [
@@ -189,77 +192,58 @@ def rest_envelope(t_s: float, p0_pa: float, params: SupervisionParams) -> tuple[
         ``(lower, upper)`` in Pa abs.
     """
     p = params
-    decay = math.exp(-t_s / p.rest_tau_min_s)
-    upper = max(p0_pa, p.rest_p_eq_high_pa - (p.rest_p_eq_high_pa - p0_pa) * decay)
-    lower = min(p0_pa, p.rest_p_eq_low_pa + (p0_pa - p.rest_p_eq_low_pa) * decay)
-    return lower - p.rest_band_pa, upper + p.rest_band_pa
+    lower, upper = kn.rest_envelope_bounds(t_s, p0_pa, p.rest_tau_min_s, p.rest_p_eq_low_pa,
+                                           p.rest_p_eq_high_pa, p.rest_band_pa)
+    return float(lower), float(upper)
+
+
+def sensor_constants(params: SupervisionParams) -> npt.NDArray[np.float64]:
+    """The sensor tests' constants array (``kernel.Q_*``) for these thresholds."""
+    q = np.zeros(kn.N_SENSOR_CONSTANTS)
+    q[kn.Q_MAX_STEP] = params.max_step_pa
+    q[kn.Q_STUCK_SAMPLES] = params.stuck_samples
+    q[kn.Q_NOISE_WINDOW] = params.noise_window_samples
+    q[kn.Q_NOISE_RMS] = params.noise_rms_pa
+    q[kn.Q_REST_WINDOW] = params.rest_window_samples
+    q[kn.Q_PERIOD] = params.control_period_s
+    q[kn.Q_REST_TAU_MIN] = params.rest_tau_min_s
+    q[kn.Q_REST_P_EQ_LOW] = params.rest_p_eq_low_pa
+    q[kn.Q_REST_P_EQ_HIGH] = params.rest_p_eq_high_pa
+    q[kn.Q_REST_BAND] = params.rest_band_pa
+    return q
+
+
+_SENSOR_REASONS: Final = {kn.SENSOR_OK: None, kn.SENSOR_JUMP: 'sensor_jump',
+                          kn.SENSOR_STUCK: 'sensor_stuck', kn.SENSOR_NOISE: 'sensor_noise',
+                          kn.SENSOR_DRIFT: 'sensor_drift'}
 
 
 class _PortMonitor:
-    """The plausibility tests of one work-port transducer."""
+    """The plausibility tests of one work-port transducer (:func:`.kernel.sensor_port_check`).
 
-    def __init__(self, params: SupervisionParams) -> None:
-        self._p = params
-        self._history: collections.deque[float] = collections.deque(
-            maxlen=params.noise_window_samples + 2)
-        self._repeats = 0
-        self._rest_window: collections.deque[float] = collections.deque(
-            maxlen=params.rest_window_samples)
-        self._rest_p0: float | None = None
-        self._rest_steps = 0  # full windows since the one that gave p0
+    Args:
+        params: The thresholds.
+        compiled: Run the compiled kernel; False runs the same source plain.
+    """
+
+    def __init__(self, params: SupervisionParams, *, compiled: bool = True) -> None:
+        self._q = sensor_constants(params)
+        self._m = kn.sensor_port_state(self._q)
+        self._compiled = compiled
 
     def restart(self) -> None:
         """Forget the history (the next reading does not follow the last one)."""
-        self._history.clear()
-        self._repeats = 0
-        self._end_rest()
-
-    def _end_rest(self) -> None:
-        self._rest_window.clear()
-        self._rest_p0 = None
-        self._rest_steps = 0
+        kn.sensor_port_restart(self._m)
 
     def check(self, reading: float | None, *, valve_open: bool, at_rest: bool) -> str | None:
-        p = self._p
         if reading is None:
             self.restart()
             return 'sensor_missing'
         if not math.isfinite(reading):
             self.restart()
             return 'sensor_non_finite'
-        history = self._history
-        previous = history[-1] if history else None
-        history.append(reading)
-        reason: str | None = None
-        if previous is not None:
-            if abs(reading - previous) > p.max_step_pa:
-                reason = 'sensor_jump'
-            self._repeats = self._repeats + 1 if reading == previous and valve_open else 0
-            if self._repeats >= p.stuck_samples - 1:
-                reason = reason or 'sensor_stuck'
-        if len(history) >= p.noise_window_samples + 2:
-            values = list(history)
-            second = [values[i] - 2 * values[i - 1] + values[i - 2]
-                      for i in range(2, len(values))]
-            rms = math.sqrt(sum(d * d for d in second) / len(second))
-            if rms > p.noise_rms_pa:
-                reason = reason or 'sensor_noise'
-        if at_rest:
-            window = self._rest_window
-            window.append(reading)
-            if len(window) == p.rest_window_samples:
-                mean = math.fsum(window) / len(window)
-                if self._rest_p0 is None:
-                    self._rest_p0 = mean
-                else:
-                    self._rest_steps += 1
-                    lower, upper = rest_envelope(self._rest_steps * p.control_period_s,
-                                                 self._rest_p0, p)
-                    if not lower <= mean <= upper:
-                        reason = reason or 'sensor_drift'
-        else:
-            self._end_rest()
-        return reason
+        check = kn.sensor_port_check if self._compiled else kn.sensor_port_check_py
+        return _SENSOR_REASONS[check(self._m, self._q, float(reading), valve_open, at_rest)]
 
 
 class SensorMonitor:
@@ -269,9 +253,10 @@ class SensorMonitor:
         params: The thresholds.
     """
 
-    def __init__(self, params: SupervisionParams) -> None:
+    def __init__(self, params: SupervisionParams, *, compiled: bool = True) -> None:
         self._params = params
-        self._ports = (_PortMonitor(params), _PortMonitor(params))
+        self._ports = (_PortMonitor(params, compiled=compiled),
+                       _PortMonitor(params, compiled=compiled))
         self._closed_steps = 0
         self._step: int | None = None
 
@@ -338,7 +323,8 @@ class SupervisedController:
 
     def reset(self) -> None:
         """Forget the history and the counters."""
-        self._monitor = SensorMonitor(self.params)
+        self._monitor = SensorMonitor(self.params,
+                                      compiled=getattr(self.controller, 'compiled', True))
         self._rejected: int | None = None
         self._rejected_run = 0
         self._rejected_run_hard = False  # the run has a rejection not explained by floor noise
