@@ -25,7 +25,6 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from boomstab_bringup.lab.experiments import LoopSetup, run_knobs
 from boomstab_controller.conversions import (
     controller_input_from_message,
     controller_state_message,
@@ -35,6 +34,7 @@ from boomstab_controller.core import Controller
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
 from boomstab_estimator.conversions import estimate_message
 from boomstab_estimator.core import Estimator
+from boomstab_lab.experiments import LoopSetup, run_knobs
 
 PERIOD_S = 1e-3  # s, the control period (seed Section 7: 1 kHz)
 TARGET_P99_S = 20e-6  # s, estimator + controller p99 (issue 20: 2 % of the period)
