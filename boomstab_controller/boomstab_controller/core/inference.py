@@ -14,7 +14,8 @@ The reading implemented here (see docs/controller.md for why):
 Three implementations give the same numbers (tests hold them to 1e-12):
 :meth:`FuzzyGainScheduler.normalised_gains` evaluates all 49 rules for arrays of inputs with
 numpy; :meth:`FuzzyGainScheduler.normalised_gains_scalar` evaluates only the (at most four) rules
-whose strength can be non-zero, for the one-sample-per-step control loop; and
+whose strength can be non-zero, for the one-sample-per-step control loop (it is the compiled
+kernel's :func:`.kernel.normalised_gains`, which the controller's step runs); and
 :func:`normalised_gains_reference` is the straightforward per-rule Python loop, kept as the
 reference the other two are checked against.
 """
