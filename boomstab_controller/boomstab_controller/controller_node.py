@@ -150,6 +150,7 @@ class ControllerNode:
             node, ControllerParams, ControllerNodeOptions, defaults_file=default_params_path(),
             section=NODE_NAME, descriptions=_OPTION_DESCRIPTIONS, runtime=_RUNTIME)
         self.core = Controller(self.params)
+        self.core.warm_up()  # the compiled kernels load here, before any publisher exists
         reconfigure_on_change(node, names=_RUNTIME, current=lambda: self.params,
                               apply=self._reconfigure)
         # Lockstep: the estimate of a step may be one period old at most (fallback from the

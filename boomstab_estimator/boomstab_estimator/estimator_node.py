@@ -103,6 +103,7 @@ class EstimatorNode:
             defaults_file=default_estimator_param_path(), section=NODE_NAME,
             descriptions=_OPTION_DESCRIPTIONS)
         self.core = Estimator(self.params)
+        self.core.warm_up()  # the compiled kernel loads here, before any publisher exists
         self.counters = {'estimates': 0, 'valve_command_timeouts': 0, 'incomplete_steps': 0,
                          'late_inputs': 0, 'repeated_estimates': 0, 'rejected_samples': 0}
         self.pub_estimate: Any = None  # created in run(), once every input has matched

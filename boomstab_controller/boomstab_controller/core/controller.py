@@ -239,6 +239,19 @@ class Controller:
         """Clear the counters and the fallback state."""
         self._s = kn.initial_state()
 
+    def warm_up(self) -> None:
+        """Load the compiled kernels now (numba's cache, or a compilation), not at the first step.
+
+        One controlled step and one sensor test on scratch states; this controller's state is
+        untouched. The first call in a process takes seconds: a node does it before it serves.
+        """
+        if self.compiled:
+            kn.controlled_step(kn.initial_state(), self._k, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                               0.0)
+            scratch = np.zeros(kn.N_SENSOR_CONSTANTS)
+            scratch[kn.Q_NOISE_WINDOW] = scratch[kn.Q_REST_WINDOW] = 2.0
+            kn.sensor_port_check(kn.sensor_port_state(scratch), scratch, 0.0, False, False)
+
     def state(self) -> npt.NDArray[np.float64]:
         """A snapshot of the complete state (a copy of the kernel's state array)."""
         return self._s.copy()

@@ -187,6 +187,17 @@ class Estimator:
         self._s = kn.initial_state(self._k)
         self._end_stops_logged = 0.0
 
+    def warm_up(self) -> None:
+        """Load the compiled kernel now (numba's cache, or a compilation), not at the first sample.
+
+        One step on a scratch copy of the initial state; this estimator's state is untouched.
+        The first call in a process takes seconds: a node does it before it serves.
+        """
+        if self.compiled:
+            kn.estimator_step(kn.initial_state(self._k), self._k, 0.0,
+                              self.params.atmospheric_pressure_abs_pa,
+                              self.params.atmospheric_pressure_abs_pa, 0.0, 0.0)
+
     def state(self) -> Array:
         """A snapshot of the complete state (a copy of the kernel's state array)."""
         return self._s.copy()
