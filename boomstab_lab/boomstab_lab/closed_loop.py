@@ -1,9 +1,10 @@
 """In-process closed loop: plant -> estimator -> controller -> plant, chained directly.
 
-No middleware: the cores are called in the same order the nodes call them in lockstep, so the
-DDS path must reproduce these numbers. At each control instant t_k the plant is sampled, the
-estimator sees the measured work-port pressures and the commands, the controller turns the
-operator command into the valve command u_k, and the plant integrates [t_k, t_k+1] holding u_k.
+No middleware: the cores are called in the same order the nodes call them in lockstep
+(:class:`~boomstab_lab.stepper.LoopStepper`), so the DDS path must reproduce these numbers.
+At each control instant t_k the plant is sampled, the estimator sees the measured work-port
+pressures and the commands, the controller turns the operator command into the valve command
+u_k, and the plant integrates [t_k, t_k+1] holding u_k.
 With no controller the valve command is the operator command.
 """
 
@@ -18,6 +19,7 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from boomstab_lab.stepper import LoopStepper
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.plant import Plant, PlantSample
 from boomstab_sim.core.run_record import RunRecord
@@ -122,11 +124,10 @@ def run_closed_loop(
     Raises:
         ValueError: dt not positive, or a controller output outside [-1, 1] or non-finite.
     """
-    if not math.isfinite(dt) or dt <= 0:
-        raise ValueError(f'dt: must be finite and > 0, got {dt!r}')
     params = scenario.plant_params(plant_params)
     plant = Plant(params, mass_scale=scenario.mass_scale, noise=scenario.noise,
                   seed=scenario.seed)
+    stepper = LoopStepper(plant, dt=dt, estimator=estimator, controller=controller)
     n_steps = round(scenario.duration_s / dt)
     t: Array = control_times(scenario.duration_s, dt)  # the lockstep stamps' grid
     # Per step: the sample's fields and the two commands; stacked into arrays at the end.
@@ -137,27 +138,15 @@ def run_closed_loop(
     ctl_rows = _Rows()
     if estimator is not None:
         estimator.reset()
-    u_valve = 0.0
     for k, t_k in enumerate(t.tolist()):
-        sample = plant.sample()
         u_operator = scenario.operator_command(t_k)
-        estimate = None
+        result = stepper.step(u_operator, advance=k < n_steps)
         if estimator is not None:
-            estimate = estimator.update(t_k, sample.p_work_extend, sample.p_work_retract,
-                                        u_operator, u_valve)
-            est_rows.append(estimate)
+            est_rows.append(result.estimate)
         if controller is not None:
-            output = controller.update(t_k, u_operator, estimate)
-            ctl_rows.append(output)
-            u_valve = float(output.u_valve)
-            if not math.isfinite(u_valve) or abs(u_valve) > 1.0 + 1e-12:
-                raise ValueError(f'u_valve: controller returned {u_valve!r} at t={t_k:.3f} s')
-        else:
-            u_valve = u_operator
-        rows.append(read_sample(sample))
-        commands.append((u_operator, u_valve))
-        if k < n_steps:
-            plant.advance(u_valve, dt)
+            ctl_rows.append(result.output)
+        rows.append(read_sample(result.sample))
+        commands.append((u_operator, result.u_valve))
     sample_columns = np.array(rows, dtype=np.float64).reshape(len(rows), len(_SAMPLE_FIELDS))
     command_columns = np.array(commands, dtype=np.float64).reshape(len(commands), 2)
     signals = {name: np.ascontiguousarray(sample_columns[:, i])

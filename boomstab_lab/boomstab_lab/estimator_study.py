@@ -31,7 +31,7 @@ from boomstab_estimator.core.identify import CommissioningData, run_estimator
 from boomstab_lab.closed_loop import run_closed_loop
 from boomstab_sim.core.params import NoiseParams, PlantParams
 from boomstab_sim.core.run_record import RunRecord
-from boomstab_sim.core.scenario import Scenario
+from boomstab_sim.core.scenario import Scenario, control_times
 
 __all__ = [
     'TRANSDUCER_NOISE',
@@ -213,8 +213,8 @@ def drift_run(params: EstimatorParams, plant: PlantParams, *, seed: int = 7,
               dt: float = 1e-3, end_stop_share: float = 0.0) -> dict[str, Any]:
     """The position error along a seeded operator-like sequence of ``duration_s``.
 
-    The uncontrolled plant (valve command = operator command) and the estimator in one loop,
-    with the lockstep timing of :func:`~boomstab_lab.closed_loop.run_closed_loop`;
+    The uncontrolled plant (valve command = operator command) and the estimator on the lab's
+    stepper (:class:`~boomstab_lab.stepper.LoopStepper`, the lockstep order and time base);
     ``end_stop_share`` of the operator's moves go to an end stop (:class:`Operator`).
 
     Returns:
@@ -223,26 +223,22 @@ def drift_run(params: EstimatorParams, plant: PlantParams, *, seed: int = 7,
         ``end_stop_moves`` and how often the estimator re-referenced on an end stop.
     """
     from boomstab_estimator.core import Estimator  # noqa: PLC0415
+    from boomstab_lab.stepper import LoopStepper  # noqa: PLC0415
     from boomstab_sim.core.plant import Plant  # noqa: PLC0415
 
-    sim = Plant(plant, noise=noise, seed=seed)
     estimator = Estimator(params)
     operator = Operator(seed=seed, stroke_m=plant.stroke_m, end_stop_share=end_stop_share)
+    stepper = LoopStepper(Plant(plant, noise=noise, seed=seed), dt=dt, estimator=estimator,
+                          operator=lambda t, sample: operator.command(t, sample.position))
     n = round(duration_s / dt)
-    t = np.arange(n + 1) * dt
+    t = control_times(duration_s, dt)
     x_true = np.empty(n + 1)
     x_hat = np.empty(n + 1)
     commands = np.empty(n + 1)
-    u_valve = 0.0
     for k in range(n + 1):
-        sample = sim.sample()
-        u = operator.command(float(t[k]), sample.position)
-        estimate = estimator.update(float(t[k]), sample.p_work_extend, sample.p_work_retract,
-                                    u, u_valve)
-        x_true[k], x_hat[k], commands[k] = sample.position, estimate.x_hat, u
-        u_valve = u
-        if k < n:
-            sim.advance(u, dt)
+        result = stepper.step(advance=k < n)
+        x_true[k], x_hat[k], commands[k] = (result.sample.position, result.estimate.x_hat,
+                                            result.u_operator)
     error = x_hat - x_true
     moving = commands != 0.0
     ends = np.flatnonzero(~moving[:-1] & moving[1:])  # last sample of each stop

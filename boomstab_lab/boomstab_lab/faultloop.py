@@ -1,6 +1,6 @@
 """The in-process lockstep chain with a scenario's faults, ordered exactly as the nodes are.
 
-Step k at t_k = k dt_ns / 1e9 (the stamp time):
+Step k at t_k = k dt_ns / 1e9 (the stamp time), on :class:`~boomstab_lab.stepper.LoopStepper`:
 
 1. the plant is sampled; the scenario's sensor faults turn the true transducer readings into
    what is published (``None``: a dropout, nothing published);
@@ -30,7 +30,7 @@ import numpy as np
 from boomstab_controller.core import Controller, ControllerInput, ControllerParams
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
 from boomstab_estimator.core import Estimator, EstimatorParams
-from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND
+from boomstab_lab.stepper import LoopStepper, Readings
 from boomstab_sim.core.faults import MessageFaults, SensorFaults, kill_steps
 from boomstab_sim.core.params import PlantParams
 from boomstab_sim.core.plant import Plant, PlantSample
@@ -39,7 +39,6 @@ from boomstab_sim.core.scenario import Scenario, control_times, load_scenario
 
 __all__ = ['FaultRun', 'fault_case_metrics', 'run_faulty_chain', 'shipped_cores']
 
-_NS_PER_S = NANOSECONDS_PER_SECOND
 _SAMPLE_FIELDS = ('p_work_extend', 'p_work_retract', 'p_work_extend_true', 'p_work_retract_true',
                   'p_chamber_piston', 'p_chamber_rod', 'position', 'velocity', 'spool_position',
                   'p_pump')
@@ -66,6 +65,46 @@ def shipped_cores() -> tuple[PlantParams, EstimatorParams, ControllerParams]:
     return load_plant_params(), load_estimator_params(), load_controller_params()
 
 
+class _FaultStepper(LoopStepper):
+    """The stepper with a scenario's sensor and message faults, kills and supervision."""
+
+    def __init__(self, plant: Plant, *, dt: float, estimator: Estimator,
+                 supervised: SupervisedController, scenario: Scenario) -> None:
+        super().__init__(plant, dt=dt, estimator=estimator)
+        self.supervised = supervised
+        self.sensors = SensorFaults(scenario.faults, dt)
+        self.messages = MessageFaults(scenario.faults, dt, topic='estimate')
+        self.kills = kill_steps(scenario.faults, dt)
+        self.dead: set[str] = set()
+        self.newest: Any = None  # the newest estimate delivered (by stamp)
+
+    def readings(self, k: int, sample: PlantSample) -> Readings:
+        self.dead.update(self.kills.get(k, ()))
+        readings = self.sensors.apply(k, sample.p_work_extend, sample.p_work_retract)
+        return readings[0], readings[1]
+
+    def estimate(self, k: int, t: float, readings: Readings, u_operator: float) -> Any:
+        p_we, p_wr = readings
+        estimator = self.estimator
+        if estimator is None or 'estimator_node' in self.dead or p_we is None or p_wr is None:
+            return None
+        return estimator.update(t, float(p_we), float(p_wr), u_operator, self.u_valve)
+
+    def control(self, k: int, t: float, u_operator: float, estimate: Any,
+                readings: Readings) -> tuple[float, Any]:
+        for _, delivered in self.messages.deliver(k, estimate):
+            if self.newest is None or delivered.t > self.newest.t:
+                self.newest = delivered
+        if 'controller_node' in self.dead:
+            return 0.0, None  # no command: the valve goes to closed centre
+        newest = self.newest
+        output = self.supervised.update(
+            t, u_operator, None if newest is None else ControllerInput.from_estimate(newest),
+            rejected_samples=None if newest is None else int(newest.rejected_samples),
+            pressures=readings)
+        return float(output.u_valve), output
+
+
 def run_faulty_chain(scenario: Scenario, *, mode: str, dt: float = 1e-3,
                      supervision: SupervisionParams | None = None,
                      cores: tuple[PlantParams, EstimatorParams, ControllerParams] | None = None,
@@ -75,13 +114,10 @@ def run_faulty_chain(scenario: Scenario, *, mode: str, dt: float = 1e-3,
     params = scenario.plant_params(plant_params)
     plant = Plant(params, mass_scale=scenario.mass_scale, noise=scenario.noise,
                   seed=scenario.seed)
-    estimator = Estimator(estimator_params)
     supervised = SupervisedController(Controller(replace(controller_params, mode=mode)),
                                       supervision or SupervisionParams(control_period_s=dt))
-    sensors = SensorFaults(scenario.faults, dt)
-    messages = MessageFaults(scenario.faults, dt, topic='estimate')
-    kills = kill_steps(scenario.faults, dt)
-    dt_ns = round(dt * _NS_PER_S)
+    stepper = _FaultStepper(plant, dt=dt, estimator=Estimator(estimator_params),
+                            supervised=supervised, scenario=scenario)
     n_steps = round(scenario.duration_s / dt)
     t = control_times(scenario.duration_s, dt)
     signals = {name: np.empty(n_steps + 1) for name in (*_SAMPLE_FIELDS, 'u_operator', 'u_valve')}
@@ -89,42 +125,21 @@ def run_faulty_chain(scenario: Scenario, *, mode: str, dt: float = 1e-3,
     closed = np.zeros(n_steps + 1, dtype=bool)
     published = np.full((n_steps + 1, 2), math.nan)
     reasons: list[str] = []
-    dead: set[str] = set()
-    newest: Any = None
-    u_valve = 0.0
     for k in range(n_steps + 1):
-        dead.update(kills.get(k, ()))
-        t_k = (k * dt_ns) / _NS_PER_S
-        sample: PlantSample = plant.sample()
-        u_operator = scenario.operator_command(t_k)
-        readings = sensors.apply(k, sample.p_work_extend, sample.p_work_retract)
-        published[k] = [math.nan if r is None else r for r in readings]
-        estimate = None
-        if 'estimator_node' not in dead and None not in readings:
-            estimate = estimator.update(t_k, float(readings[0]), float(readings[1]),  # type: ignore[arg-type]
-                                        u_operator, u_valve)
-        for _, delivered in messages.deliver(k, estimate):
-            if newest is None or delivered.t > newest.t:
-                newest = delivered
-        if 'controller_node' in dead:
-            u_valve, reason, fell_back = 0.0, 'no_controller', True
+        result = stepper.step(scenario.operator_command(stepper.t), advance=k < n_steps)
+        published[k] = [math.nan if r is None else r for r in result.readings]
+        output = result.output
+        if output is None:  # controller killed
             closed[k] = True
+            fallback[k] = True
+            reasons.append('no_controller')
         else:
-            output = supervised.update(
-                t_k, u_operator, None if newest is None else ControllerInput.from_estimate(newest),
-                rejected_samples=None if newest is None else int(newest.rejected_samples),
-                pressures=readings)
-            u_valve, reason, fell_back = output.u_valve, output.fallback_reason, output.fallback
-        if not math.isfinite(u_valve) or abs(u_valve) > 1.0:
-            raise ValueError(f'u_valve {u_valve!r} at t={t_k:.3f} s')
-        fallback[k] = fell_back
-        reasons.append(reason if fell_back else '')
+            fallback[k] = output.fallback
+            reasons.append(output.fallback_reason if output.fallback else '')
         for name in _SAMPLE_FIELDS:
-            signals[name][k] = getattr(sample, name)
-        signals['u_operator'][k] = u_operator
-        signals['u_valve'][k] = u_valve
-        if k < n_steps:
-            plant.advance(u_valve, dt)
+            signals[name][k] = getattr(result.sample, name)
+        signals['u_operator'][k] = result.u_operator
+        signals['u_valve'][k] = result.u_valve
     record = RunRecord(scenario=scenario, plant_params=params, dt=dt, t=t, signals=signals)
     return FaultRun(record=record, fallback=fallback, reasons=reasons, u_valve=signals['u_valve'],
                     closed_centre=closed, published=published)

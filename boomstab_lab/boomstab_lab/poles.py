@@ -47,10 +47,11 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
-from boomstab_controller.core import Controller, ControllerInput, ControllerParams
+from boomstab_controller.core import Controller, ControllerParams
 from boomstab_controller.core.params import CORRECTING_MODES
 from boomstab_estimator.core import Estimator
 from boomstab_lab.experiments import LoopSetup, controller_params_for, estimator_params_for
+from boomstab_lab.stepper import LoopStepper, StepResult
 from boomstab_sim.core import model as m
 from boomstab_sim.core.calibration import OPERATING_POINT_S
 from boomstab_sim.core.paper import PAPER_TABLE5
@@ -106,33 +107,36 @@ class ClosedLoopPoles:
     held_states: tuple[str, ...] = ()
 
 
-class _Loop:
-    """The discrete closed loop as run_closed_loop steps it, with a settable state."""
+class _Loop(LoopStepper):
+    """The discrete closed loop on the lab's stepper, with a settable state."""
+
+    estimator: Estimator
+    controller: Controller
 
     def __init__(self, scenario: Scenario, plant_params: PlantParams, estimator: Estimator,
                  controller: Controller, dt: float) -> None:
         self.scenario = scenario
         self.params = scenario.plant_params(plant_params)
-        self.plant = Plant(self.params, mass_scale=scenario.mass_scale, noise=None,
-                           seed=scenario.seed)
-        self.estimator = estimator
-        self.controller = controller
-        self.dt = dt
-        self.t = 0.0
-        self.u_valve = 0.0
+        super().__init__(Plant(self.params, mass_scale=scenario.mass_scale, noise=None,
+                               seed=scenario.seed),
+                         dt=dt, estimator=estimator, controller=controller,
+                         operator=lambda t, _sample: scenario.operator_command(t))
         self.last_output: Any = None
         estimator.reset()
 
-    def step(self, u_operator: float | None = None) -> None:
-        sample = self.plant.sample()
-        u_op = self.scenario.operator_command(self.t) if u_operator is None else u_operator
-        estimate = self.estimator.update(self.t, sample.p_work_extend, sample.p_work_retract,
-                                         u_op, self.u_valve)
-        output = self.controller.update(self.t, u_op, ControllerInput.from_estimate(estimate))
-        self.last_output = output
-        self.u_valve = float(output.u_valve)
-        self.plant.advance(self.u_valve, self.dt)
-        self.t = round(self.t / self.dt + 1) * self.dt
+    def step(self, u_operator: float | None = None, *, advance: bool = True) -> StepResult:
+        result = super().step(u_operator, advance=advance)
+        self.last_output = result.output
+        return result
+
+    def time_of(self, k: int) -> float:
+        """``t_k = k dt`` (s), not the stamp time: the shipped Table 5 is linearised on it.
+
+        On the stamp grid (one ulp off at some k) the pressure_feedback pair moves from
+        -20.48 +- 87.26i to -22.04 +- 87.24i and the fuzzy PD's from -8.457 to -8.459: the
+        central differences of the pressure states carry rounding noise of that size.
+        """
+        return k * self.dt
 
     def with_plant_state(self, state: Array) -> None:
         self.plant = Plant(self.params, mass_scale=self.scenario.mass_scale, noise=None,
