@@ -3,8 +3,9 @@
 Issue 19: a correction must not pump pressure into the chambers the counterbalance valves hold
 shut: before every start after the first, P1 and P2 (truth) stay within 10 % of no control's.
 The check itself is shown able to fail: a fixed PD at Kp -700 1/m (the issue's ratchet limit)
-pumps both chambers far beyond it without the gate, and within it with the shipped gate. And the stop after retraction of
-``train_three_quarter_heavy`` is a landing on the end stop, which the lab scores apart.
+pumps both chambers far beyond it without the gate, and within it with the shipped gate. And
+the stop after retraction of ``train_three_quarter_heavy`` is a landing on the end stop, which
+the lab scores apart.
 """
 
 from __future__ import annotations
