@@ -241,7 +241,8 @@ def gate_gain(s: Array, k: Array, t: float, mode: int, x_error: float) -> float:
 def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: PLR0917
                      x_error: float, dx_error: float, x_error_norm: float,
                      dx_error_norm: float, p_chamber_piston: float,
-                     p_chamber_rod: float, mode: int) -> tuple[int, float, float, float, float]:
+                     p_chamber_rod: float,
+                     estimator_mode: int) -> tuple[int, float, float, float, float]:
     """One controlled step (mode pd, fuzzy_pd or pressure_feedback) on usable inputs.
 
     Args:
@@ -255,7 +256,7 @@ def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: P
         dx_error_norm: Normalised derivative seen, in [-1, 1].
         p_chamber_piston: P1 estimate (Pa abs; NaN: not given), pressure feedback only.
         p_chamber_rod: P2 estimate (Pa abs), likewise.
-        mode: The estimator's mode (core/gate.py's ``MODE_*``; -1: none given).
+        estimator_mode: The estimator's mode (core/gate.py's ``MODE_*``; -1: none given).
 
     Returns:
         ``(status, u_valve, kp, kd, correction)``; on ``STATUS_NON_FINITE`` the caller falls
@@ -284,8 +285,8 @@ def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: P
         if not math.isfinite(raw):
             return STATUS_NON_FINITE, 0.0, 0.0, 0.0, 0.0
         correction = min(limit, max(-limit, raw))
-    correction = correction_lowpass(s, t, gate_gain(s, k, t, mode, x_error) * correction,
-                                    k[K_LOWPASS])
+    gate = gate_gain(s, k, t, estimator_mode, x_error)
+    correction = correction_lowpass(s, t, gate * correction, k[K_LOWPASS])
     return (STATUS_OK, valve_command(u_operator, correction, k[K_HEADROOM]), float(kp),
             float(kd), float(correction))
 
