@@ -55,9 +55,7 @@ FUZZY_MET: Final[dict[str, tuple[bool, bool]]] = {
 #: Table 5: (real, imag) of the dominant pair, 1/s, per mode.
 TABLE5: Final[dict[str, tuple[float, float]]] = {
     'off': (-6.515, 91.832),
-    # The rule's pick is a near tie between the boom mode and the position loop's slow pair
-    # (docs/tuning.md, section 7); with the gate it is the slow pair.
-    'fuzzy_pd': (-12.586, 12.282),
+    'fuzzy_pd': (-8.449, 93.842),
     'pd': (-6.510, 91.850),
     'pressure_feedback': (-21.414, 87.727),
 }
