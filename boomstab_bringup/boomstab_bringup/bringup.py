@@ -47,6 +47,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from boomstab_bringup.kernels import warm_kernels
 from boomstab_bringup.standalone import standalone_main
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
 from boomstab_controller.core.params import CONTROLLER_MODES
@@ -406,6 +407,7 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     scenario_path = _scenario_path(options)
     scenario = load_scenario(scenario_path)
     bag = _prepare_out(out)
+    warm_kernels()  # the nodes then load the compiled kernels from numba's cache
     result = BringupResult(status=0, bag=bag)
     progress = _Progress(scenario.duration_s, show=options.progress)
     killer = _FaultKiller()
