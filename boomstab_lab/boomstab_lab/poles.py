@@ -48,6 +48,7 @@ import numpy.typing as npt
 import scipy.linalg
 
 from boomstab_controller.core import Controller, ControllerParams
+from boomstab_controller.core import kernel as controller_kernel
 from boomstab_controller.core.params import CORRECTING_MODES
 from boomstab_estimator.core import Estimator
 from boomstab_lab.experiments import LoopSetup, controller_params_for, estimator_params_for
@@ -296,7 +297,14 @@ def closed_loop_poles(
         dx_norm = float(loop.last_output.dx_error_norm)
         if mode == 'fuzzy_pd':  # freeze the schedule; pd and pressure_feedback are linear
             frozen = dataclasses.replace(controller_params, mode='pd', kp_fixed=kp, kd_fixed=kd)
+            gate = slice(controller_kernel.S_GATE_SET, controller_kernel.N_STATE)
+            reached = loop.controller.state()[gate]
             loop.controller = Controller(frozen)
+            # The gate as the loop reached the point (open, 1.5 s into the extension): a new
+            # controller's gate would start shut at rest.
+            state = loop.controller.state()
+            state[gate] = reached
+            loop.controller.with_state(state)
     u_operator = scenario.operator_command(loop.t)
     jac, b, c, _, held = _linearise(loop, u_operator)
     pole, poles = _dominant(jac, b, c, dt, loop.params.spool_wn_rad_s)

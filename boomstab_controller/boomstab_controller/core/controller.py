@@ -17,6 +17,9 @@
 - Mode ``'pressure_feedback'``: ``correction = clip(gain * HP(P1 - (A2/A1) P2))`` from the
   estimator's chamber pressures (:mod:`.pressure_feedback`); the same fallback rules, plus
   non-finite pressures. The high-pass restarts (at 0) after every fallback.
+- ``gate_enabled``: every controlled mode's correction is multiplied by the gate's gain
+  (:mod:`.gate`: by the estimator's mode and x_error; off at rest, after the start of lowering
+  and once a stop's ring has died; bumpless); the gate shuts at a fallback and fades in again.
 - ``correction_lowpass_rad_s`` > 0: every controlled mode's correction passes a first-order
   low-pass (exact discretisation at the actual step) before it is added; it restarts at the
   current correction after a fallback.
@@ -35,6 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import kernel as kn
+from .gate import MODE_UNKNOWN
 from .inference import FuzzyGainScheduler, denormalise_gain
 from .params import ControllerParams
 from .pressure_feedback import LoadPressureHighPass
@@ -71,6 +75,8 @@ class EstimateLike(Protocol):
     def dx_error_norm(self) -> float: ...  # noqa: D102
     @property
     def degraded(self) -> bool: ...  # noqa: D102
+    @property
+    def mode(self) -> int: ...  # noqa: D102
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -87,6 +93,8 @@ class ControllerInput:
         p_chamber_piston: Estimated piston-side chamber pressure P1 (Pa abs); only mode
             ``pressure_feedback`` uses it (NaN: not given).
         p_chamber_rod: Estimated rod-side chamber pressure P2 (Pa abs), likewise.
+        mode: The estimator's operating mode (boomstab_msgs/Estimate's constants; the gate's
+            ``MODE_*``); ``MODE_UNKNOWN`` (-1): none given, the gate stays open.
     """
 
     t: float
@@ -97,6 +105,7 @@ class ControllerInput:
     degraded: bool = False
     p_chamber_piston: float = math.nan
     p_chamber_rod: float = math.nan
+    mode: int = MODE_UNKNOWN
 
     @classmethod
     def from_estimate(cls, estimate: EstimateLike) -> ControllerInput:
@@ -105,7 +114,8 @@ class ControllerInput:
                    x_error_norm=estimate.x_error_norm, dx_error_norm=estimate.dx_error_norm,
                    degraded=bool(estimate.degraded),
                    p_chamber_piston=float(getattr(estimate, 'p_chamber_piston', math.nan)),
-                   p_chamber_rod=float(getattr(estimate, 'p_chamber_rod', math.nan)))
+                   p_chamber_rod=float(getattr(estimate, 'p_chamber_rod', math.nan)),
+                   mode=int(getattr(estimate, 'mode', MODE_UNKNOWN)))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -119,6 +129,7 @@ class ControllerOutput:
         kp: Proportional gain applied, 1/m (0 in mode ``'off'`` and in fallback).
         kd: Derivative gain applied, s/m (0 in mode ``'off'`` and in fallback).
         correction: Correction added to the headroom-scaled operator command (valve fraction).
+        gate: The gate's gain applied to the correction (1 when the gate is disabled).
         x_error_norm: Normalised error seen (saturated to [-1, 1]; 0 if unusable).
         dx_error_norm: Normalised error derivative seen (saturated to [-1, 1]; 0 if unusable).
         fallback: True when the inputs were unusable and the operator's command was passed on.
@@ -135,6 +146,7 @@ class ControllerOutput:
     dx_error_norm: float
     fallback: bool
     fallback_reason: str = ''
+    gate: float = 1.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -184,6 +196,13 @@ def pack_constants(params: ControllerParams, scheduler: FuzzyGainScheduler, *,
     k[kn.K_PF_CORNER] = pressure_feedback_corner_rad_s
     k[kn.K_AREA_RATIO] = params.load_pressure_area_ratio
     k[kn.K_LOWPASS] = params.correction_lowpass_rad_s
+    k[kn.K_GATE_ENABLED] = 1.0 if params.gate_enabled else 0.0
+    k[kn.K_GATE_EXTEND_DELAY] = params.gate_extend_delay_s
+    k[kn.K_GATE_RETRACT_DELAY] = params.gate_retract_delay_s
+    k[kn.K_GATE_FADE] = params.gate_fade_s
+    k[kn.K_GATE_RING] = params.gate_ring_threshold_m
+    k[kn.K_GATE_STOP_MAX] = params.gate_stop_max_s
+    k[kn.K_GATE_ENVELOPE] = params.gate_envelope_time_s
     return k
 
 
@@ -247,7 +266,7 @@ class Controller:
         """
         if self.compiled:
             kn.controlled_step(kn.initial_state(), self._k, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                               0.0)
+                               0.0, MODE_UNKNOWN)
             scratch = np.zeros(kn.N_SENSOR_CONSTANTS)
             scratch[kn.Q_NOISE_WINDOW] = scratch[kn.Q_REST_WINDOW] = 2.0
             kn.sensor_port_check(kn.sensor_port_state(scratch), scratch, 0.0, False, False)
@@ -336,14 +355,16 @@ class Controller:
                 self._s, self._k, float(t), u_used, float(inputs.x_error),
                 float(inputs.dx_error), x_norm, dx_norm,
                 float(getattr(inputs, 'p_chamber_piston', math.nan)),
-                float(getattr(inputs, 'p_chamber_rod', math.nan)))
+                float(getattr(inputs, 'p_chamber_rod', math.nan)),
+                int(getattr(inputs, 'mode', MODE_UNKNOWN)))
             if status == kn.STATUS_OK:
                 if self._s[kn.S_IN_FALLBACK] != 0.0:
                     self._log.info('controller: fresh inputs at t=%.6f s, control resumed', t)
                     self._s[kn.S_IN_FALLBACK] = 0.0
+                gate = float(self._s[kn.S_GATE_GAIN]) if params.gate_enabled else 1.0
                 return ControllerOutput(t=t, u_valve=u_valve, u_operator=u_used, kp=kp, kd=kd,
                                         correction=correction, x_error_norm=x_norm,
-                                        dx_error_norm=dx_norm, fallback=False)
+                                        dx_error_norm=dx_norm, fallback=False, gate=gate)
             reason = 'non_finite'  # non-finite pressures, or a correction that overflows
         return self._fallback(t, reason or 'missing', u_used=u_used, conventional=conventional,
                               x_norm=x_norm, dx_norm=dx_norm)
@@ -357,6 +378,9 @@ class Controller:
         # The high-pass restarts (at 0) and the low-pass at the next correction.
         s[kn.S_HP_SET:kn.S_HP_Y + 1] = 0.0
         s[kn.S_LP_SET] = 0.0
+        # The gate shuts and fades in again on the resume (bumpless).
+        s[kn.S_GATE_SET] = 0.0
+        s[kn.S_GATE_GAIN] = 0.0
         if s[kn.S_IN_FALLBACK] == 0.0:
             s[kn.S_FALLBACK_ENTRIES] += 1.0
             s[kn.S_IN_FALLBACK] = 1.0
@@ -365,7 +389,7 @@ class Controller:
                    reason, t)
         return ControllerOutput(t=t, u_valve=conventional, u_operator=u_used, kp=0.0, kd=0.0,
                                 correction=0.0, x_error_norm=x_norm, dx_error_norm=dx_norm,
-                                fallback=True, fallback_reason=reason)
+                                fallback=True, fallback_reason=reason, gate=0.0)
 
     def _sanitise_operator(self, u_operator: float) -> float:
         if not _finite(u_operator):

@@ -26,6 +26,9 @@ import numpy.typing as npt
 from numba import njit
 from numba.extending import register_jitable
 
+from .gate import MODE_UNKNOWN
+from .gate import gate_step as _gate_step_source
+
 Array = npt.NDArray[np.float64]
 
 __all__ = [
@@ -68,7 +71,15 @@ K_OUTPUT_EXPONENT = 15  # the 4 of the output sets (membership.OUTPUT_SET_EXPONE
 K_KP_BIG = 16  # 49: 1 where Table 3's rule (row x̄, column Δx̄) says B
 K_KD_BIG = K_KP_BIG + N_SETS * N_SETS  # 49: Table 4
 K_CELLS = K_KD_BIG + N_SETS * N_SETS  # 6 x 4: foot_high, falling_run, foot_low, rising_run
-N_CONSTANTS = K_CELLS + 4 * (N_SETS - 1)
+K_GATE = K_CELLS + 4 * (N_SETS - 1)  # the gate (core/gate.py): enabled, then its 6 settings
+K_GATE_ENABLED = K_GATE
+K_GATE_EXTEND_DELAY = K_GATE + 1  # s
+K_GATE_RETRACT_DELAY = K_GATE + 2  # s
+K_GATE_FADE = K_GATE + 3  # s
+K_GATE_RING = K_GATE + 4  # m
+K_GATE_STOP_MAX = K_GATE + 5  # s
+K_GATE_ENVELOPE = K_GATE + 6  # s
+N_CONSTANTS = K_GATE + 7
 
 # --- state array
 S_HP_SET = 0  # the load-pressure high-pass has a previous sample
@@ -86,7 +97,13 @@ S_OPERATOR_REJECTED = 11
 S_OPERATOR_CLIPPED = 12
 S_BY_REASON = 13  # one counter per controller.FALLBACK_REASONS
 N_REASONS = 5
-N_STATE = S_BY_REASON + N_REASONS
+S_GATE_SET = S_BY_REASON + N_REASONS  # the gate has a previous step
+S_GATE_T = S_GATE_SET + 1  # s
+S_GATE_GAIN = S_GATE_SET + 2  # the gate's gain, in [0, 1]
+S_GATE_SINCE = S_GATE_SET + 3  # s in the last mode
+S_GATE_ENVELOPE = S_GATE_SET + 4  # m
+S_GATE_MODE = S_GATE_SET + 5  # the estimator's mode at the previous step
+N_STATE = S_GATE_SET + 6
 
 
 def initial_state() -> Array:
@@ -193,11 +210,39 @@ def correction_lowpass(s: Array, t: float, correction: float, corner_rad_s: floa
     return float(s[S_LP_Y])
 
 
+#: The gate's step (its source: core/gate.py, a plain function of floats on explicit state).
+#: Numba's cache of the kernels below keys on this file: after an edit of gate.py, touch this
+#: one (or clear __pycache__) so that the compiled kernel follows.
+gate_step = register_jitable(_gate_step_source)
+
+
+@register_jitable
+def gate_gain(s: Array, k: Array, t: float, mode: int, x_error: float) -> float:
+    """Advance the gate by one step on the state's gate block; its gain (1 when disabled)."""
+    if k[K_GATE_ENABLED] == 0.0:
+        return 1.0
+    first = s[S_GATE_SET] == 0.0
+    dt = 0.0 if first else max(0.0, t - s[S_GATE_T])
+    last_mode = MODE_UNKNOWN if first else int(s[S_GATE_MODE])
+    gain, since, envelope, new_mode = gate_step(
+        s[S_GATE_GAIN], s[S_GATE_SINCE], s[S_GATE_ENVELOPE], last_mode, mode, x_error, dt,
+        k[K_GATE_EXTEND_DELAY], k[K_GATE_RETRACT_DELAY], k[K_GATE_FADE], k[K_GATE_RING],
+        k[K_GATE_STOP_MAX], k[K_GATE_ENVELOPE])
+    s[S_GATE_SET] = 1.0
+    s[S_GATE_T] = t
+    s[S_GATE_GAIN] = gain
+    s[S_GATE_SINCE] = since
+    s[S_GATE_ENVELOPE] = envelope
+    s[S_GATE_MODE] = float(new_mode)
+    return float(gain)
+
+
 @register_jitable
 def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: PLR0917
                      x_error: float, dx_error: float, x_error_norm: float,
                      dx_error_norm: float, p_chamber_piston: float,
-                     p_chamber_rod: float) -> tuple[int, float, float, float, float]:
+                     p_chamber_rod: float,
+                     estimator_mode: int) -> tuple[int, float, float, float, float]:
     """One controlled step (mode pd, fuzzy_pd or pressure_feedback) on usable inputs.
 
     Args:
@@ -211,6 +256,7 @@ def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: P
         dx_error_norm: Normalised derivative seen, in [-1, 1].
         p_chamber_piston: P1 estimate (Pa abs; NaN: not given), pressure feedback only.
         p_chamber_rod: P2 estimate (Pa abs), likewise.
+        estimator_mode: The estimator's mode (core/gate.py's ``MODE_*``; -1: none given).
 
     Returns:
         ``(status, u_valve, kp, kd, correction)``; on ``STATUS_NON_FINITE`` the caller falls
@@ -239,7 +285,8 @@ def _controlled_step(s: Array, k: Array, t: float, u_operator: float,  # noqa: P
         if not math.isfinite(raw):
             return STATUS_NON_FINITE, 0.0, 0.0, 0.0, 0.0
         correction = min(limit, max(-limit, raw))
-    correction = correction_lowpass(s, t, correction, k[K_LOWPASS])
+    gate = gate_gain(s, k, t, estimator_mode, x_error)
+    correction = correction_lowpass(s, t, gate * correction, k[K_LOWPASS])
     return (STATUS_OK, valve_command(u_operator, correction, k[K_HEADROOM]), float(kp),
             float(kd), float(correction))
 
@@ -412,8 +459,8 @@ def _sensor_port_check(m: Array, q: Array, reading: float, valve_open: bool,
     return reason
 
 
-StepFunction = Callable[[Array, Array, float, float, float, float, float, float, float, float],
-                        tuple[int, float, float, float, float]]
+StepFunction = Callable[[Array, Array, float, float, float, float, float, float, float, float,
+                         int], tuple[int, float, float, float, float]]
 controlled_step_py = cast(StepFunction, _controlled_step)
 controlled_step = cast(StepFunction, njit(cache=True)(_controlled_step))
 SensorFunction = Callable[[Array, Array, float, bool, bool], int]
