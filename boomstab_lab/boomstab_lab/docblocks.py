@@ -6,8 +6,9 @@ A block in a Markdown file is::
     ...rendered text...
     <!-- END <kind> -->
 
-``<source>`` is a result file relative to the repository root (``docs/results/...``, written
-by ``boomstab compare``); ``<kind>`` names the renderer in :data:`RENDERERS`. ``check`` reports
+``<source>`` is a file relative to the repository root: a result (``docs/results/...``,
+written by ``boomstab compare``) or a node's shipped parameter file; ``<kind>`` names the
+renderer in :data:`RENDERERS`. ``check`` reports
 every block whose text is not what its source renders to (``tests/docs`` runs it over the
 README and docs/), and ``python -m boomstab_lab.docblocks --write FILE...`` rewrites the blocks
 from their sources. ``make results`` re-measures the sources and then rewrites the blocks.
@@ -16,6 +17,7 @@ from their sources. ``make results`` re-measures the sources and then rewrites t
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import re
@@ -23,6 +25,8 @@ import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Final
+
+import yaml
 
 from boomstab_lab.compare import CONTROLLED, LABELS
 from boomstab_sim.core.paper import (
@@ -111,9 +115,30 @@ def _suite(source: Path) -> str:
     return '\n'.join(lines) + '\n'
 
 
+_PARAMETER_LINE: Final = re.compile(r'^\s+(?P<name>\w+): (?P<value>\S+) +# (?P<comment>.*)$')
+_ROS_TYPES: Final = ((bool, 'bool'), (int, 'integer'), (float, 'double'), (str, 'string'))
+
+
+def _parameters(source: Path) -> str:
+    """A node's parameter table: every key of its shipped file with that line's comment."""
+    lines = ['| parameter | type | unit, source (the shipped file\'s comment) |', '|---|---|---|']
+    for line in source.read_text(encoding='utf-8').splitlines():
+        match = _PARAMETER_LINE.match(line)
+        if match is None:
+            continue
+        value = yaml.safe_load(match['value'])
+        if isinstance(value, str):  # 150e5: a double to ROS 2 (rcl), a string to YAML 1.1
+            with contextlib.suppress(ValueError):
+                value = float(value)
+        kind = next(name for cls, name in _ROS_TYPES if isinstance(value, cls))
+        comment = match['comment'].replace('|', '\\|')
+        lines.append(f'| `{match["name"]}` | {kind} | {comment} |')
+    return '\n'.join(lines) + '\n'
+
+
 #: The kinds of block and what renders each from its source file.
 RENDERERS: Final[Mapping[str, Callable[[Path], str]]] = {
-    'table6': _table6, 'table5': _table5, 'suite': _suite,
+    'table6': _table6, 'table5': _table5, 'suite': _suite, 'params': _parameters,
 }
 
 

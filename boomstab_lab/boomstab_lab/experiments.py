@@ -96,11 +96,11 @@ class Knobs:
         kp_max: Kp at K'_p = 1, 1/m (fuzzy_pd), ``|kp_max| >= |kp_min|``, same sign.
         kd_min: Kd at K'_d = 0, s/m (fuzzy_pd).
         kd_max: Kd at K'_d = 1, s/m (fuzzy_pd).
-        x_norm_scale: The fuzzy scheduler sees ``clip(x_norm_scale * x_error_norm)``.
-        dx_norm_scale: Likewise for ``dx_error_norm``.
-        pf_gain_per_pa: Mode pressure_feedback: valve fraction per Pa of high-passed load
+        x_error_norm_scale: The fuzzy scheduler sees ``clip(x_error_norm_scale * x_error_norm)``.
+        dx_error_norm_scale: Likewise for ``dx_error_norm``.
+        pressure_feedback_gain: Mode pressure_feedback: valve fraction per Pa of high-passed load
             pressure (signed).
-        pf_corner_rad_s: Its high-pass corner (rad/s).
+        pressure_feedback_corner_rad_s: Its high-pass corner (rad/s).
         command_headroom: The operator mapping: operator 100 % -> this fraction of the valve,
             (0, 1], in every mode (``off`` too), the valve itself unchanged.
         highpass_cutoff_rad_s: The estimator's high-pass on x_error (rad/s); None: the
@@ -119,10 +119,10 @@ class Knobs:
     kp_max: float = 0.0
     kd_min: float = 0.0
     kd_max: float = 0.0
-    x_norm_scale: float = 1.0
-    dx_norm_scale: float = 1.0
-    pf_gain_per_pa: float = 0.0
-    pf_corner_rad_s: float = 50.0
+    x_error_norm_scale: float = 1.0
+    dx_error_norm_scale: float = 1.0
+    pressure_feedback_gain: float = 0.0
+    pressure_feedback_corner_rad_s: float = 50.0
     command_headroom: float = 1.0
     highpass_cutoff_rad_s: float | None = None
     correction_limit: float = 1.0
@@ -149,10 +149,11 @@ class Knobs:
             raise ValueError('highpass_cutoff_rad_s: must be > 0')
         if not 0.0 < self.correction_limit <= 2.0:
             raise ValueError('correction_limit: must be in (0, 2]')
-        if not (0.0 < self.x_norm_scale <= 100.0 and 0.0 < self.dx_norm_scale <= 100.0):
-            raise ValueError('x_norm_scale, dx_norm_scale: must be in (0, 100]')
-        if not self.pf_corner_rad_s > 0.0:
-            raise ValueError('pf_corner_rad_s: must be > 0')
+        if not (0.0 < self.x_error_norm_scale <= 100.0
+                and 0.0 < self.dx_error_norm_scale <= 100.0):
+            raise ValueError('x_error_norm_scale, dx_error_norm_scale: must be in (0, 100]')
+        if not self.pressure_feedback_corner_rad_s > 0.0:
+            raise ValueError('pressure_feedback_corner_rad_s: must be > 0')
         for name in _GATE_FIELDS[1:]:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value >= 0.0):
@@ -178,10 +179,11 @@ class Knobs:
         if self.mode == 'fuzzy_pd':
             return (f'fuzzy kp={self.kp_min:.4g}..{self.kp_max:.4g} '
                     f'kd={self.kd_min:.4g}..{self.kd_max:.4g} '
-                    f'norm x{self.x_norm_scale:.2g}/x{self.dx_norm_scale:.2g} {common}')
+                    f'norm x{self.x_error_norm_scale:.2g}/x{self.dx_error_norm_scale:.2g} '
+                    f'{common}')
         if self.mode == 'pressure_feedback':
-            return (f'pf {1e5 * self.pf_gain_per_pa:.4g}/bar corner '
-                    f'{self.pf_corner_rad_s:.0f} rad/s {common}')
+            return (f'pf {1e5 * self.pressure_feedback_gain:.4g}/bar corner '
+                    f'{self.pressure_feedback_corner_rad_s:.0f} rad/s {common}')
         return f'off {common}'
 
 
@@ -255,9 +257,10 @@ class LoopSetup:
         c = self.controller_params
         return Knobs(mode=mode, kp_fixed=c.kp_fixed, kd_fixed=c.kd_fixed, kp_min=c.kp_min,
                      kp_max=c.kp_max, kd_min=c.kd_min, kd_max=c.kd_max,
-                     x_norm_scale=c.x_error_norm_scale, dx_norm_scale=c.dx_error_norm_scale,
-                     pf_gain_per_pa=c.pressure_feedback_gain,
-                     pf_corner_rad_s=c.pressure_feedback_corner_rad_s,
+                     x_error_norm_scale=c.x_error_norm_scale,
+                     dx_error_norm_scale=c.dx_error_norm_scale,
+                     pressure_feedback_gain=c.pressure_feedback_gain,
+                     pressure_feedback_corner_rad_s=c.pressure_feedback_corner_rad_s,
                      command_headroom=c.command_headroom, correction_limit=c.correction_limit,
                      correction_lowpass_rad_s=c.correction_lowpass_rad_s,
                      **{name: getattr(c, name) for name in _GATE_FIELDS})
@@ -280,9 +283,9 @@ def controller_params_for(base: ControllerParams, knobs: Knobs) -> ControllerPar
     return dataclasses.replace(
         base, mode=knobs.mode, kp_fixed=knobs.kp_fixed, kd_fixed=knobs.kd_fixed,
         kp_min=knobs.kp_min, kp_max=knobs.kp_max, kd_min=knobs.kd_min, kd_max=knobs.kd_max,
-        x_error_norm_scale=knobs.x_norm_scale, dx_error_norm_scale=knobs.dx_norm_scale,
-        pressure_feedback_gain=knobs.pf_gain_per_pa,
-        pressure_feedback_corner_rad_s=knobs.pf_corner_rad_s,
+        x_error_norm_scale=knobs.x_error_norm_scale, dx_error_norm_scale=knobs.dx_error_norm_scale,
+        pressure_feedback_gain=knobs.pressure_feedback_gain,
+        pressure_feedback_corner_rad_s=knobs.pressure_feedback_corner_rad_s,
         command_headroom=knobs.command_headroom, correction_limit=knobs.correction_limit,
         correction_lowpass_rad_s=knobs.correction_lowpass_rad_s, **knobs.gate_changes())
 
@@ -500,12 +503,14 @@ AUTHORITY_VARIANTS: Final = (
     ('fixed PD kp -100, kd -3, correction low-pass 300 rad/s',
      Knobs(mode='pd', kp_fixed=-100.0, kd_fixed=-3.0, correction_lowpass_rad_s=300.0)),
     ('load-pressure feedback -0.03 per bar, 50 rad/s',
-     Knobs(mode='pressure_feedback', pf_gain_per_pa=-3e-7, pf_corner_rad_s=50.0)),
+     Knobs(mode='pressure_feedback', pressure_feedback_gain=-3e-7,
+           pressure_feedback_corner_rad_s=50.0)),
     ('load-pressure feedback -0.03 per bar, 50 rad/s, correction low-pass 300 rad/s',
-     Knobs(mode='pressure_feedback', pf_gain_per_pa=-3e-7, pf_corner_rad_s=50.0,
-           correction_lowpass_rad_s=300.0)),
+     Knobs(mode='pressure_feedback', pressure_feedback_gain=-3e-7,
+           pressure_feedback_corner_rad_s=50.0, correction_lowpass_rad_s=300.0)),
     ('load-pressure feedback +0.03 per bar, 50 rad/s (positive)',
-     Knobs(mode='pressure_feedback', pf_gain_per_pa=3e-7, pf_corner_rad_s=50.0)),
+     Knobs(mode='pressure_feedback', pressure_feedback_gain=3e-7,
+           pressure_feedback_corner_rad_s=50.0)),
 )
 
 

@@ -15,28 +15,35 @@ each value's source.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import os
+import re
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Final
 
 import cma
 
-from boomstab_controller.core import ControllerParams, load_controller_params
+from boomstab_controller.core import (
+    ControllerParams,
+    default_params_path,
+    load_controller_params,
+)
 from boomstab_lab.experiments import (
     Evaluation,
     Knobs,
     LoopSetup,
     OffReference,
+    controller_params_for,
     evaluate_point,
     map_jobs,
     off_point,
 )
-from boomstab_sim.core.paper import EVENT_NAMES
 
 __all__ = [
     'CONVERGED_REASONS',
@@ -135,9 +142,10 @@ class SearchSpace:
                  'kp_max': knobs.kp_max, 'kd_max': knobs.kd_max,
                  'kp_ratio': knobs.kp_min / knobs.kp_max if knobs.kp_max else 0.0,
                  'kd_ratio': knobs.kd_min / knobs.kd_max if knobs.kd_max else 0.0,
-                 'x_norm_scale': knobs.x_norm_scale, 'dx_norm_scale': knobs.dx_norm_scale,
-                 'pf_gain_per_bar': 1e5 * knobs.pf_gain_per_pa,
-                 'pf_corner_rad_s': knobs.pf_corner_rad_s,
+                 'x_error_norm_scale': knobs.x_error_norm_scale,
+                 'dx_error_norm_scale': knobs.dx_error_norm_scale,
+                 'pressure_feedback_gain': knobs.pressure_feedback_gain,
+                 'pressure_feedback_corner_rad_s': knobs.pressure_feedback_corner_rad_s,
                  'correction_limit': knobs.correction_limit,
                  'correction_lowpass_rad_s': knobs.correction_lowpass_rad_s}
         if knobs.highpass_cutoff_rad_s is not None:
@@ -156,8 +164,6 @@ class SearchSpace:
             kd_ratio = merged.pop('kd_ratio', 0.0)
             merged.update(kp_max=kp_max, kp_min=kp_ratio * kp_max,
                           kd_max=kd_max, kd_min=kd_ratio * kd_max)
-        if 'pf_gain_per_bar' in merged:
-            merged['pf_gain_per_pa'] = merged.pop('pf_gain_per_bar') / 1e5
         return Knobs(mode=self.mode, **merged)
 
     def start_point(self) -> dict[str, float]:
@@ -217,10 +223,12 @@ def default_search_space(variant: str, *, base: Knobs | None = None,
                  Dimension(name='kd_fixed', low=-10.0, high=5.0,
                            start=min(5.0, max(-10.0, ref.kd_fixed))))
     elif variant == 'pressure_feedback':
-        gains = (Dimension(name='pf_gain_per_bar', low=-0.5, high=0.5,
-                           start=min(0.5, max(-0.5, 1e5 * ref.pf_gain_per_pa))),
-                 Dimension(name='pf_corner_rad_s', low=2.0, high=300.0,
-                           start=min(300.0, max(2.0, ref.pf_corner_rad_s)), log=True))
+        # 1/Pa: +-0.5 valve fraction per bar of high-passed load pressure
+        gains = (Dimension(name='pressure_feedback_gain', low=-5e-6, high=5e-6,
+                           start=min(5e-6, max(-5e-6, ref.pressure_feedback_gain))),
+                 Dimension(name='pressure_feedback_corner_rad_s', low=2.0, high=300.0,
+                           start=min(300.0, max(2.0, ref.pressure_feedback_corner_rad_s)),
+                           log=True))
     else:
         kp_ratio = ref.kp_min / ref.kp_max if ref.kp_max else 0.5
         kd_ratio = ref.kd_min / ref.kd_max if ref.kd_max else 0.5
@@ -237,10 +245,10 @@ def default_search_space(variant: str, *, base: Knobs | None = None,
         else:
             fixed['kd_ratio'] = 1.0
         if variant != 'fuzzy_both_constant':  # constant gains: the scales change nothing
-            gains += (Dimension(name='x_norm_scale', low=0.25, high=8.0, log=True,
-                                start=min(8.0, max(0.25, ref.x_norm_scale))),
-                      Dimension(name='dx_norm_scale', low=0.25, high=8.0, log=True,
-                                start=min(8.0, max(0.25, ref.dx_norm_scale))))
+            gains += (Dimension(name='x_error_norm_scale', low=0.25, high=8.0, log=True,
+                                start=min(8.0, max(0.25, ref.x_error_norm_scale))),
+                      Dimension(name='dx_error_norm_scale', low=0.25, high=8.0, log=True,
+                                start=min(8.0, max(0.25, ref.dx_error_norm_scale))))
     return SearchSpace(mode=mode, dimensions=gains + hp + gate, fixed=fixed, variant=variant)
 
 
@@ -370,125 +378,85 @@ def _fmt(value: float) -> str:
     return text if any(c in text for c in '.e') else f'{text}.0'
 
 
+#: Which searched mode owns which field of the file (the rest: the base file's values).
+_MODE_FIELDS: Final = {
+    'fuzzy_pd': ('kp_min', 'kp_max', 'kd_min', 'kd_max', 'x_error_norm_scale',
+                 'dx_error_norm_scale'),
+    'pd': ('kp_fixed', 'kd_fixed'),
+    'pressure_feedback': ('pressure_feedback_gain', 'pressure_feedback_corner_rad_s'),
+}
+#: Fields every searched mode must share (one machine, one operator mapping).
+_SHARED_FIELDS: Final = ('command_headroom', 'correction_limit', 'correction_lowpass_rad_s')
+_PARAMETER_LINE: Final = re.compile(r'^    (?P<name>\w+): (?P<value>\S+)  # (?P<comment>.*)$')
+
+
+def _yaml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return _fmt(value)
+    return str(value)
+
+
 def render_controller_file(best: Mapping[str, Evaluation], *, provenance: Iterable[str],
                            base: ControllerParams | None = None,
-                           shipped_mode: str = 'fuzzy_pd') -> str:
-    """A ``controller_node`` parameter file with the searched values and their source.
+                           shipped_mode: str = 'fuzzy_pd',
+                           descriptions_from: Path | None = None) -> str:
+    """A ``controller_node`` parameter file: every field of :class:`ControllerParams`.
+
+    The keys and their order are the dataclass's fields; each value is the searched mode's
+    that owns it (``_MODE_FIELDS``; the gate's fields come with the shipped mode), else the
+    base's. Each line keeps the one-line description (unit ; what. Source: ...) of the same
+    key in ``descriptions_from`` (default: the shipped file), which ``ros2 param describe``
+    shows; where the searched value came from goes into the header (``provenance``) and
+    ``docs/tuning.md``.
 
     Args:
         best: ``{mode: evaluation}`` for any of ``pd``, ``fuzzy_pd``, ``pressure_feedback``
             (a missing mode keeps the base's values). They must share one operator mapping
             and correction limit (one machine).
-        provenance: Comment lines (command, plant file, date, budget).
-        base: Values not searched (stale timeout, mapping, limit); default the shipped file.
+        provenance: Comment lines (command, plant file, date, the costs).
+        base: Values not searched; default the shipped file.
         shipped_mode: The mode the file selects.
+        descriptions_from: The file whose per-key descriptions are kept.
 
     Raises:
-        ValueError: The evaluations use different operator mappings or correction limits.
+        ValueError: The evaluations use different operator mappings or correction limits, or
+            a field has no description in ``descriptions_from``.
     """
     params = base if base is not None else load_controller_params()
-    for name in ('command_headroom', 'correction_limit', 'correction_lowpass_rad_s'):
+    for name in _SHARED_FIELDS:
         values = {getattr(e.knobs, name) for e in best.values()}
         if len(values) > 1:
             raise ValueError(f'{name}: the modes were tuned with different values '
                              f'{sorted(values)}; tune them on one machine')
-    knobs = {mode: evaluation.knobs for mode, evaluation in best.items()}
-    fz, fx, pf = knobs.get('fuzzy_pd'), knobs.get('pd'), knobs.get('pressure_feedback')
-    any_knobs = next(iter(knobs.values()), None)
-    headroom = any_knobs.command_headroom if any_knobs else params.command_headroom
-    limit = any_knobs.correction_limit if any_knobs else params.correction_limit
-    lowpass = (any_knobs.correction_lowpass_rad_s if any_knobs
-               else params.correction_lowpass_rad_s)
-
-    def source(mode: str) -> str:
-        evaluation = best.get(mode)
-        if evaluation is None:
-            return f'not searched here (kept from the previous file) for {mode}'
-        red = evaluation.reductions()
-        os_ = '/'.join(f'{red[n][0]:.0f}' for n in EVENT_NAMES if n in red)
-        ts_ = '/'.join(f'{red[n][1]:.0f}' for n in EVENT_NAMES if n in red)
-        return (f'boomstab tune --mode {mode} (training-suite cost {evaluation.cost:.2f}; '
-                f'paper case vs off at 2/5/10/12 s: overshoot {os_} %, settling {ts_} %)')
-
-    fz_src, fx_src, pf_src = source('fuzzy_pd'), source('pd'), source('pressure_feedback')
-    lines = ['# Parameters of boomstab_controller\'s controller_node (ControllerParams in '
+    file_values: dict[str, Any] = {f.name: getattr(params, f.name)
+                                   for f in dataclasses.fields(ControllerParams)}
+    file_values['mode'] = shipped_mode
+    for mode, evaluation in best.items():
+        searched = controller_params_for(params, evaluation.knobs)
+        owned = (*_MODE_FIELDS.get(mode, ()), *_SHARED_FIELDS)
+        if mode == shipped_mode:
+            owned += tuple(evaluation.knobs.gate_changes())
+        file_values.update({name: getattr(searched, name) for name in owned})
+    template = descriptions_from if descriptions_from is not None else default_params_path()
+    comments = {m['name']: m['comment'] for line in template.read_text(encoding='utf-8')
+                .splitlines() if (m := _PARAMETER_LINE.match(line))}
+    missing = [name for name in file_values if name not in comments]
+    if missing:
+        raise ValueError(f'{template}: no description for {", ".join(missing)}')
+    lines = ["# Parameters of boomstab_controller's controller_node (ControllerParams in "
              'core/params.py).',
-             '# Gains act on the estimator\'s physical high-passed x_error (m) and dx_error '
+             "# Gains act on the estimator's physical high-passed x_error (m) and dx_error "
              '(m/s): kp in 1/m, kd in s/m.',
-             '# Written by `boomstab tune` (boomstab_lab/boomstab_lab/search.py, docs/tuning.md):']
+             '# Written by `boomstab tune` (boomstab_lab/boomstab_lab/search.py; how the gains '
+             'were found: docs/tuning.md):']
     lines += [f'#   {line}' for line in provenance]
-    lines += [
-        '# Key /**/controller_node: any namespace (rcl reads a bare key as the root one).',
-        '/**/controller_node:',
-        '  ros__parameters:',
-        f'    mode: {shipped_mode}  # - ; off | pd | fuzzy_pd | pressure_feedback. Source: '
-        'seed Section 5 (fuzzy gain-scheduled PD)',
-        f'    kp_min: {_fmt(fz.kp_min if fz else params.kp_min)}  # 1/m ; Kp at K\'p = 0. '
-        f'Source: {fz_src}',
-        f'    kp_max: {_fmt(fz.kp_max if fz else params.kp_max)}  # 1/m ; Kp at K\'p = 1. '
-        f'Source: {fz_src}',
-        f'    kd_min: {_fmt(fz.kd_min if fz else params.kd_min)}  # s/m ; Kd at K\'d = 0. '
-        f'Source: {fz_src}',
-        f'    kd_max: {_fmt(fz.kd_max if fz else params.kd_max)}  # s/m ; Kd at K\'d = 1. '
-        f'Source: {fz_src}',
-        f'    x_error_norm_scale: {_fmt(fz.x_norm_scale if fz else params.x_error_norm_scale)}'
-        f'  # - ; scheduler input x_error_norm x this, clipped. Source: {fz_src}',
-        f'    dx_error_norm_scale: '
-        f'{_fmt(fz.dx_norm_scale if fz else params.dx_error_norm_scale)}'
-        f'  # - ; scheduler input dx_error_norm x this, clipped. Source: {fz_src}',
-        f'    kp_fixed: {_fmt(fx.kp_fixed if fx else params.kp_fixed)}  # 1/m ; mode pd. '
-        f'Source: {fx_src}',
-        f'    kd_fixed: {_fmt(fx.kd_fixed if fx else params.kd_fixed)}  # s/m ; mode pd. '
-        f'Source: {fx_src}',
-        f'    pressure_feedback_gain: '
-        f'{_fmt(pf.pf_gain_per_pa if pf else params.pressure_feedback_gain)}  # 1/Pa ; mode '
-        f'pressure_feedback, valve fraction per Pa of high-passed load pressure. Source: '
-        f'{pf_src}',
-        f'    pressure_feedback_corner_rad_s: '
-        f'{_fmt(pf.pf_corner_rad_s if pf else params.pressure_feedback_corner_rad_s)}'
-        f'  # rad/s ; its high-pass corner. Source: {pf_src}',
-        f'    load_pressure_area_ratio: {_fmt(params.load_pressure_area_ratio)}  # - ; A2/A1. '
-        'Source: seed Table 2, bore 50 mm, rod 25 mm: (50^2 - 25^2) / 50^2',
-        f'    command_headroom: {_fmt(headroom)}  # - ; operator mapping: operator 100 % -> '
-        'this fraction of the plant file\'s valve, in every mode (off too). Source: not '
-        'searched; docs/tuning.md section 1 (measured need)',
-        f'    correction_limit: {_fmt(limit)}  # - ; max |correction| as valve fraction, every '
-        'mode. Source: not searched (1 = only the valve\'s range limits it)',
-        f'    correction_lowpass_rad_s: {_fmt(lowpass)}  # rad/s ; first-order low-pass on the '
-        'correction, every mode (0 = none). Source: not searched; docs/tuning.md section 1 '
-        '(transducer noise)',
-        f'    stale_timeout_s: {_fmt(params.stale_timeout_s)}  # s ; inputs older/newer than '
-        'this fall back. Source: reasoning: 5 control periods of 1 ms (not searched)',
-        *_gate_lines(knobs.get(shipped_mode), params, source(shipped_mode)),
-    ]
+    lines += ['# Key /**/controller_node: any namespace (rcl reads a bare key as the root one).',
+              '/**/controller_node:', '  ros__parameters:']
+    lines += [f'    {name}: {_yaml_value(value)}  # {comments[name]}'
+              for name, value in file_values.items()]
     return '\n'.join(lines) + '\n'
-
-
-_GATE_UNITS: Final = {
-    'gate_extend_delay_s': 's ; gate shut this long into an extension',
-    'gate_retract_delay_s': 's ; gate shut this long into a retraction',
-    'gate_fade_s': "s ; the gate's gain 0 -> 1 or back (bumpless)",
-    'gate_ring_threshold_m': 'm ; in a stop the gate shuts once the |x_error| envelope is '
-                             'below this',
-    'gate_stop_max_s': 's ; in a stop the gate shuts at the latest this long after it',
-}
-
-
-def _gate_lines(knobs: Knobs | None, params: ControllerParams, source: str) -> list[str]:
-    """The gate's lines of the file: the shipped mode's searched gate (one for every mode)."""
-    changes = knobs.gate_changes() if knobs is not None else {}
-    enabled = bool(changes.get('gate_enabled', params.gate_enabled))
-    lines = [f'    gate_enabled: {"true" if enabled else "false"}  # - ; gate the correction by '
-             "the estimator's mode and x_error (core/gate.py), every mode. Source: issue 19, "
-             'docs/controller.md (The gate)']
-    for name, unit in _GATE_UNITS.items():
-        value = changes.get(name, getattr(params, name))
-        where = source if name in changes else 'not searched here (kept from the previous file)'
-        lines.append(f'    {name}: {_fmt(float(value))}  # {unit}. Source: {where}')
-    lines.append(f'    gate_envelope_time_s: {_fmt(params.gate_envelope_time_s)}  # s ; decay '
-                 "time of the |x_error| envelope's peak hold. Source: reasoning: holds a peak "
-                 'across a half period (31 ms) of the ~100 rad/s boom mode (not searched)')
-    return lines
 
 
 def default_workers() -> int:

@@ -54,7 +54,7 @@ def test_loop_never_reads_truth(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     path.write_text(SHORT)
     setup = LoopSetup.load(path)
     knobs = Knobs(mode=mode, kp_fixed=-50.0, kd_fixed=-2.0, kp_max=-50.0, kd_max=-3.0,
-                  pf_gain_per_pa=-3e-7, pf_corner_rad_s=50.0)
+                  pressure_feedback_gain=-3e-7, pressure_feedback_corner_rad_s=50.0)
     normal = run_knobs(setup, knobs)
     monkeypatch.setattr(closed_loop, 'Plant', TruthPoisonedPlant)
     poisoned = run_knobs(setup, knobs)

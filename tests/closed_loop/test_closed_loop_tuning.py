@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 
 from boomstab_bringup.cli import main
-from boomstab_controller.core import load_controller_params
+from boomstab_controller.core import ControllerParams, default_params_path, load_controller_params
 from boomstab_lab.experiments import (
     Knobs,
     LoopSetup,
@@ -38,6 +39,7 @@ from boomstab_lab.search import (
     SearchSpace,
     convergence_csv,
     default_search_space,
+    render_controller_file,
     search,
 )
 
@@ -203,7 +205,8 @@ def test_search_is_cma_es_and_reports_its_convergence(setup: LoopSetup) -> None:
 
 def test_search_space_covers_gains_scales_highpass_and_gate() -> None:
     names = {d.name for d in default_search_space('fuzzy_pd').dimensions}
-    assert {'kp_max', 'kd_max', 'kp_ratio', 'kd_ratio', 'x_norm_scale', 'dx_norm_scale',
+    assert {'kp_max', 'kd_max', 'kp_ratio', 'kd_ratio', 'x_error_norm_scale',
+            'dx_error_norm_scale',
             'highpass_cutoff_rad_s', 'gate_retract_delay_s', 'gate_ring_threshold_m',
             'gate_stop_max_s'} <= names
     kp_constant = default_search_space('fuzzy_kp_constant')
@@ -240,7 +243,7 @@ def test_tune_command_writes_loadable_files(tmp_path: Path, setup: LoopSetup,
     assert params.kd_max == pytest.approx(best['fuzzy_pd']['kd_max'])
     assert params.kd_fixed == pytest.approx(best['pd']['kd_fixed'])
     assert params.pressure_feedback_gain == pytest.approx(
-        best['pressure_feedback']['pf_gain_per_pa'])
+        best['pressure_feedback']['pressure_feedback_gain'])
     # One machine: every mode keeps the shipped operator mapping (not searched).
     shipped = load_controller_params()
     assert {best[m]['command_headroom'] for m in best} == {shipped.command_headroom}
@@ -263,3 +266,14 @@ def test_tune_command_writes_loadable_files(tmp_path: Path, setup: LoopSetup,
                  str(again)]) == 0
     first_line = (again / 'history.jsonl').read_text().splitlines()[0]
     assert json.loads(first_line)['knobs']['kd_fixed'] == best['pd']['kd_fixed']
+
+
+def test_the_file_tune_writes_is_the_dataclass_with_the_shipped_descriptions() -> None:
+    shipped = default_params_path().read_text(encoding='utf-8').splitlines()
+    written = render_controller_file({}, provenance=['nothing searched']).splitlines()
+    start = written.index('/**/controller_node:')
+    # Nothing searched: every key, value and description is the shipped file's, in the
+    # dataclass's order.
+    assert written[start:] == shipped[shipped.index('/**/controller_node:'):]
+    keys = [line.split(':')[0].strip() for line in written[start + 2:]]
+    assert keys == [f.name for f in dataclasses.fields(ControllerParams)]
