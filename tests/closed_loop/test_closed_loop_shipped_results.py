@@ -27,22 +27,22 @@ TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {
         'retract_stop': (31.02, 0.790),
     },
     'pd': {
-        'extend_start': (56.30, 0.326),
-        'extend_stop': (25.95, 2.635),
-        'retract_start': (64.57, 0.531),
-        'retract_stop': (15.43, 0.739),
+        'extend_start': (56.31, 0.326),
+        'extend_stop': (23.84, 2.112),
+        'retract_start': (71.27, 0.531),
+        'retract_stop': (19.51, 0.672),
     },
     'fuzzy_pd': {
         'extend_start': (53.19, 0.273),
-        'extend_stop': (24.14, 2.611),
-        'retract_start': (65.75, 0.544),
-        'retract_stop': (5.48, 0.659),
+        'extend_stop': (22.08, 2.218),
+        'retract_start': (71.85, 0.545),
+        'retract_stop': (10.99, 0.649),
     },
     'pressure_feedback': {
-        'extend_start': (50.89, 0.241),
-        'extend_stop': (26.19, 2.983),
-        'retract_start': (64.51, 0.533),
-        'retract_stop': (67.38, 2.555),
+        'extend_start': (50.88, 0.241),
+        'extend_stop': (23.97, 1.413),
+        'retract_start': (69.68, 0.517),
+        'retract_stop': (57.38, 0.258),
     },
 }
 #: Paper targets the fuzzy PD meets: {event: (overshoot met, settling met)}.
@@ -55,9 +55,9 @@ FUZZY_MET: Final[dict[str, tuple[bool, bool]]] = {
 #: Table 5: (real, imag) of the dominant pair, 1/s, per mode.
 TABLE5: Final[dict[str, tuple[float, float]]] = {
     'off': (-6.749, 96.467),
-    'fuzzy_pd': (-8.124, 100.296),
+    'fuzzy_pd': (-8.017, 99.988),
     'pd': (-6.740, 96.499),
-    'pressure_feedback': (-17.176, 115.157),
+    'pressure_feedback': (-21.853, 109.701),
 }
 
 OVERSHOOT_ABS_PCT: Final = 0.05  # percentage points: the report's resolution is 0.1
