@@ -43,24 +43,21 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 
 # Cases that miss on the shipped configuration (measured; issue 14 stays open with them).
 # Every miss is the 5 s extension stop on the vented-CBV plant: the shipped fuzzy PD (tuned on
-# the previous plant, issue 19 re-tunes it) settles that stop in 2.611 s against 0.660 s
+# the previous plant, issue 19 re-tunes it) settles that stop in 2.218 s against 0.660 s
 # without control even without a fault (its corrections with the piston-side CBV shut pump
 # oil into the trapped chambers); a fault that sends the controller to the operator's
 # command through that stop hides it, one that returns to control before it does not.
-_EXTEND_STOP = ("the shipped fuzzy PD's own 5 s extension stop (healthy: 2.611 s against "
+_EXTEND_STOP = ("the shipped fuzzy PD's own 5 s extension stop (healthy: 2.218 s against "
                 '0.660 s without control): its corrections pump the trapped chambers')
 KNOWN_MISSES = {
-    'bias': f'extend_stop settling 2.696 s against 0.660 s (ratio 4.085 > 1.05): {_EXTEND_STOP}',
-    'drift': f'extend_stop settling 2.960 s against 0.660 s (ratio 4.485 > 1.05): {_EXTEND_STOP}',
-    'dropout': f'extend_stop settling 2.163 s against 0.660 s (ratio 3.277 > 1.05): '
-               f'{_EXTEND_STOP}',
-    'nan': f'as dropout: extend_stop settling 2.163 s against 0.660 s (ratio 3.277 > 1.05): '
-           f'{_EXTEND_STOP}',
-    'reorder': f'extend_stop settling 2.613 s against 0.660 s (ratio 3.959 > 1.05; tolerated, '
+    'bias': f'extend_stop settling 2.150 s against 0.660 s (ratio 3.258 > 1.05): {_EXTEND_STOP}',
+    'drift': f'extend_stop settling 2.707 s against 0.660 s (ratio 4.102 > 1.05): {_EXTEND_STOP}',
+    'dropout': 'extend_stop settling 0.804 s against 0.660 s (ratio 1.218 > 1.05): the fallback '
+               'and return during the stop ring',
+    'nan': 'as dropout: extend_stop settling 0.804 s against 0.660 s (ratio 1.218 > 1.05)',
+    'reorder': f'extend_stop settling 2.227 s against 0.660 s (ratio 3.374 > 1.05; tolerated, '
                f'no fallback): {_EXTEND_STOP}',
-    'spike': f'extend_stop settling 0.863 s against 0.660 s (ratio 1.308 > 1.05): '
-             f'{_EXTEND_STOP}',
-    'stuck': f'extend_stop settling 2.137 s against 0.660 s (ratio 3.238 > 1.05): '
+    'stuck': f'extend_stop settling 1.716 s against 0.660 s (ratio 2.600 > 1.05): '
              f'{_EXTEND_STOP}',
 }
 
