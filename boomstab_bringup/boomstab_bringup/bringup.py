@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import re
 import shutil
@@ -68,12 +69,14 @@ CONTROLLERS = ('off', 'pd', 'fuzzy_pd', 'pressure_feedback')
 BACKENDS = ('dds', 'rclpy')
 RECORDER = 'recorder_node'
 PLANT = 'plant_node'
-NODE_MODULES = {
-    RECORDER: 'boomstab_bringup.recorder_node',
-    'estimator_node': 'boomstab_estimator.estimator_node',
-    'controller_node': 'boomstab_controller.controller_node',
-    PLANT: 'boomstab_sim.plant_node',  # last: it starts the loop once the others listen
+COMPOSED = 'composed'  # the one child of a composed run (its log: logs/composed.log)
+NODE_CLASSES = {
+    RECORDER: 'boomstab_bringup.recorder_node:Recorder',
+    'estimator_node': 'boomstab_estimator.estimator_node:EstimatorNode',
+    'controller_node': 'boomstab_controller.controller_node:ControllerNode',
+    PLANT: 'boomstab_sim.plant_node:PlantNode',  # last: it starts the loop once the others listen
 }
+NODE_MODULES = {name: factory.partition(':')[0] for name, factory in NODE_CLASSES.items()}
 _PROGRESS = re.compile(r'progress t=(?P<t>[-0-9.e]+|none) messages=(?P<n>\d+)')
 _KILL = re.compile(r'^fault: kill (?P<node>\w+) before step (?P<step>\d+)$')
 _GAP = re.compile(r'^fault: gap (?P<s>[0-9.]+) s (?P<steps>\d+) steps$')
@@ -99,6 +102,8 @@ class BringupOptions:
         controller: Controller mode: off, pd, fuzzy_pd or pressure_feedback.
         out: Output folder: bag/, logs/, metrics.json.
         realtime: Plant on the wall clock instead of lockstep.
+        composed: The four nodes in one process on one executor (rclpy backend;
+            :mod:`boomstab_middleware.compose`) instead of four processes.
         backend: Middleware of the nodes: dds (ROS-free) or rclpy (a sourced ROS 2).
         domain_id: ROS_DOMAIN_ID for the nodes; ``None``: inherit the environment.
         startup_timeout_s: Wall time allowed until the recorder reports progress.
@@ -111,6 +116,7 @@ class BringupOptions:
     controller: str = 'fuzzy_pd'
     out: Path = Path('out/bringup')
     realtime: bool = False
+    composed: bool = False
     backend: str = 'dds'
     domain_id: int | None = None
     startup_timeout_s: float = 90.0
@@ -125,6 +131,9 @@ class BringupOptions:
         if self.backend not in BACKENDS:
             raise ValueError(f'backend: must be one of {", ".join(BACKENDS)}, '
                              f'got {self.backend!r}')
+        if self.composed and self.backend != 'rclpy':
+            raise ValueError('composed: the nodes compose into one process on the rclpy '
+                             f'backend only, got backend {self.backend!r}')
         if self.domain_id is not None and not 0 <= self.domain_id <= 232:
             raise ValueError(f'domain_id: must be in [0, 232], got {self.domain_id}')
         for node in (*self.params_files, *self.parameters):
@@ -185,14 +194,20 @@ def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
     if options.domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(options.domain_id)
     specs = []
+    composed = []
     for name, module in NODE_MODULES.items():
-        argv = [sys.executable, '-m', module, '--ros-args', '-r', f'__ns:={NAMESPACE}']
+        ros_args = ['--ros-args', '-r', f'__ns:={NAMESPACE}']
         for params_file in (*own_files.get(name, ()), bringup_file,
                             *map(str, options.params_files.get(name, ()))):
-            argv += ['--params-file', params_file]
+            ros_args += ['--params-file', params_file]
         for override in (*overrides[name], *options.parameters.get(name, ())):
-            argv += ['-p', override]
-        specs.append(ChildSpec(name=name, argv=argv, env=env))
+            ros_args += ['-p', override]
+        specs.append(ChildSpec(name=name, argv=[sys.executable, '-m', module, *ros_args],
+                               env=env))
+        composed.append({'factory': NODE_CLASSES[name], 'name': name, 'argv': ros_args})
+    if options.composed:
+        return [ChildSpec(name=COMPOSED, argv=[sys.executable, '-m', 'boomstab_middleware.compose',
+                                               '--nodes', json.dumps(composed)], env=env)]
     return specs
 
 
@@ -211,7 +226,7 @@ class _Progress:
         self._tty = sys.stderr.isatty()
 
     def on_line(self, name: str, line: str) -> None:
-        if name != RECORDER:
+        if name not in (RECORDER, COMPOSED):
             return
         if line.startswith('recorder ready'):
             self.ready = True
@@ -257,7 +272,7 @@ class _FaultKiller:
         self.gaps: list[tuple[float, int]] = []  # (wall s, steps at closed centre)
 
     def on_line(self, name: str, line: str) -> None:
-        if name != PLANT or self.supervisor is None:
+        if name not in (PLANT, COMPOSED) or self.supervisor is None:
             return
         gap = _GAP.match(line.strip())
         if gap is not None:
@@ -291,7 +306,7 @@ class _DeadlineLine:
         self.error = ''
 
     def on_line(self, name: str, line: str) -> None:
-        if name != PLANT or not line.startswith('deadlines:'):
+        if name not in (PLANT, COMPOSED) or not line.startswith('deadlines:'):
             return
         from boomstab_sim.core.deadlines import parse_summary_line  # noqa: PLC0415
 
@@ -343,7 +358,7 @@ def _finalise_bag(bag: Path, supervisor: Supervisor, log: list[str]) -> dict[str
     if not bag.is_dir():
         log.append(f'no bag was written ({bag} does not exist)')
         return {}
-    recorder = supervisor.exited(RECORDER)
+    recorder = supervisor.exited(RECORDER) or supervisor.exited(COMPOSED)
     how = 'killed' if recorder is None or recorder.returncode != 0 else 'stopped'
     try:
         counts = reindex_bag(bag)
@@ -405,6 +420,9 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     out = options.out
     scenario_path = _scenario_path(options)
     scenario = load_scenario(scenario_path)
+    if options.composed and any(fault.kind == 'kill' for fault in scenario.faults):
+        raise ValueError(f'{scenario_path}: a kill fault needs the nodes as separate processes '
+                         '(not composed)')
     bag = _prepare_out(out)
     result = BringupResult(status=0, bag=bag)
     progress = _Progress(scenario.duration_s, show=options.progress)
@@ -442,12 +460,16 @@ def run_bringup(options: BringupOptions) -> BringupResult:
         if result.failure is not None:
             result.status = 1
             result.message = result.failure.describe()
-        supervisor.stop_children(['estimator_node', 'controller_node', PLANT])
-        supervisor.stop_children([RECORDER])
+        if options.composed:
+            supervisor.stop_children([COMPOSED])
+        else:
+            supervisor.stop_children(['estimator_node', 'controller_node', PLANT])
+            supervisor.stop_children([RECORDER])
         supervisor.stop()
         progress.display(final=True)
         with contextlib.suppress(KeyError):
-            result.recorded = _recorded_counts(supervisor.tail(RECORDER))
+            result.recorded = _recorded_counts(supervisor.tail(
+                COMPOSED if options.composed else RECORDER))
         recovered = _finalise_bag(bag, supervisor, notes)
         result.recorded = result.recorded or recovered
     finally:
@@ -493,11 +515,11 @@ def _watch(supervisor: Supervisor, progress: _Progress, options: BringupOptions,
     deadline = time.monotonic() + options.startup_timeout_s
     planned = {'estimator_node'}
     while True:
-        for name in NODE_MODULES:
+        for name in (COMPOSED,) if options.composed else NODE_MODULES:
             ended = supervisor.exited(name)
             if ended is None:
                 continue
-            if name == PLANT and ended.returncode == 0:
+            if name in (PLANT, COMPOSED) and ended.returncode == 0:
                 return None
             if killer is not None and name in planned and any(
                     node == name for node, _ in killer.killed):
@@ -522,6 +544,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='output folder: bag/, logs/, metrics.json (default out/bringup)')
     parser.add_argument('--realtime', action='store_true',
                         help='plant on the wall clock (default: lockstep, deterministic)')
+    parser.add_argument('--composed', action='store_true',
+                        help='the four nodes in one process on one executor (rclpy backend), '
+                             'as ROS 2 composition does (default: one process each)')
     parser.add_argument('--backend', choices=BACKENDS, default='dds',
                         help='middleware of the nodes: dds (ROS-free Cyclone DDS, default) or '
                              'rclpy (needs a sourced ROS 2 Jazzy)')
@@ -555,7 +580,8 @@ def options_from_args(args: argparse.Namespace) -> BringupOptions:
             raise ValueError(f"--params-file {text!r}: expected 'NODE:FILE'")
         params_files[node] = (*params_files.get(node, ()), Path(value).resolve())
     return BringupOptions(scenario=args.scenario, controller=args.controller, out=args.out,
-                          realtime=args.realtime, backend=args.backend,
+                          realtime=args.realtime, composed=args.composed,
+                          backend=args.backend,
                           domain_id=args.domain_id, progress=not args.quiet,
                           params_files=params_files, parameters=parameters)
 
@@ -569,7 +595,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     try:
         result = run_bringup(options)
-    except (FileExistsError, FileNotFoundError, ConfigError) as exc:
+    except (FileExistsError, FileNotFoundError, ConfigError, ValueError) as exc:
         print(f'bringup: error: {exc}', file=sys.stderr)
         return 2
     if result.status != 0:

@@ -158,6 +158,7 @@ class Recorder:
         self._step_topics: list[str] = []
         self._subscriptions: list[tuple[TopicSpec, Any]] = []
         self.progress_ns: int | None = None
+        self._next_report = time.monotonic()
         self._progress_pub: Any = None
         self._matched_at: float | None = None
         for spec in self.specs:
@@ -285,17 +286,31 @@ class Recorder:
     # -- main loop ---------------------------------------------------------------------
     def run(self) -> int:
         """Record until shutdown, then drain the queues, close the bag and print the counts."""
-        next_report = time.monotonic()
         try:
             try:
                 while self.node.ok():
                     self.node.spin_once(0.05)
-                    self.update_progress()
-                    if time.monotonic() >= next_report:
-                        next_report = time.monotonic() + self.report_period_s
-                        self.report()
+                    self.tick()
             except KeyboardInterrupt:  # rclpy's SIGINT handler raises it out of spin_once
                 pass
+        finally:
+            self.finish()
+        return 0
+
+    def server(self) -> Recorder:
+        """This recorder as a server of a composed process (:meth:`tick`, :meth:`finish`)."""
+        return self
+
+    def tick(self) -> None:
+        """After each spin: the progress, and the report every ``report_period_s``."""
+        self.update_progress()
+        if time.monotonic() >= self._next_report:
+            self._next_report = time.monotonic() + self.report_period_s
+            self.report()
+
+    def finish(self) -> None:
+        """Take what is still queued, close the bag, print the final progress and the counts."""
+        try:
             self._drain()
         finally:
             counts = self.bag.close()
@@ -309,7 +324,6 @@ class Recorder:
         print(f'recorded {sum(counts.values())} messages', flush=True)
         for topic in sorted(self.bag.topics):
             print(f'count {topic} {counts.get(topic, 0)}', flush=True)
-        return 0
 
     def _drain(self) -> None:
         """Take what arrived before shutdown, until a round of callbacks brings nothing.

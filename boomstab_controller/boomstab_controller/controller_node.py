@@ -60,13 +60,14 @@ from boomstab_middleware import (
 from boomstab_middleware.descriptors import ParamSpec
 from boomstab_middleware.nodekit import (
     Periodic,
+    StagedServer,
     StampJoin,
     declare_node_parameters,
     diagnostic_array,
     diagnostics_publisher,
     reconfigure_on_change,
     require_positive,
-    serve_in_stages,
+    spin_server,
     warn_counted,
 )
 from boomstab_middleware.timeutil import nanoseconds_to_seconds
@@ -355,7 +356,11 @@ class ControllerNode:
 
     # -- run ---------------------------------------------------------------------------
     def run(self) -> int:
-        """Start up in stages (docs/nodes.md), then answer until shutdown.
+        """Start up in stages (:meth:`server`), then answer until shutdown."""
+        return spin_server(self.node, self.server())
+
+    def server(self) -> StagedServer:
+        """The start-up in stages (docs/nodes.md) and the answering, one tick at a time.
 
         1. valve/command has matched plant_node and estimator_node; 2. (lockstep) the estimate
         reader has matched the estimator's writer, which the estimator creates only once all
@@ -365,7 +370,7 @@ class ControllerNode:
         announcement.
         """
         wait = 1 if self.options.lockstep else 0  # a rig needs no estimator to start
-        return serve_in_stages(
+        return StagedServer(
             self.node, timeout_sec=self.options.match_timeout_s, process=self.process,
             on_serving=self._start_estimate_clock,
             stages=(lambda: [(self.pub_valve, self.options.valve_command_subscribers)],

@@ -39,12 +39,13 @@ from boomstab_middleware import (
 )
 from boomstab_middleware.nodekit import (
     Periodic,
+    StagedServer,
     StampJoin,
     declare_node_parameters,
     diagnostic_array,
     diagnostics_publisher,
     require_positive,
-    serve_in_stages,
+    spin_server,
     warn_counted,
 )
 from boomstab_middleware.timeutil import nanoseconds_to_seconds
@@ -246,7 +247,11 @@ class EstimatorNode:
         return self.pub_estimate
 
     def run(self) -> int:
-        """Start up in stages (docs/nodes.md), then estimate until shutdown.
+        """Start up in stages (:meth:`server`), then estimate until shutdown."""
+        return spin_server(self.node, self.server())
+
+    def server(self) -> StagedServer:
+        """The start-up in stages (docs/nodes.md) and the estimating, one tick at a time.
 
         1. this node's valve/command reader has matched the controller's writer; 2. its input
         readers have matched the plant's writers (inputs that arrive are kept); 3. only then
@@ -255,12 +260,11 @@ class EstimatorNode:
         matched this publisher, so before step 0 every reader of the loop knows its writer.
         """
         wait = 1 if self.options.lockstep else 0  # a rig's estimator starts on its own
-        return serve_in_stages(
+        return StagedServer(
             self.node, timeout_sec=self.options.match_timeout_s, process=self.process,
             stages=(lambda: [(self.sub_valve, wait)],
                     lambda: [(sub, wait) for sub in self._subscribe_inputs()],
                     lambda: [(self._create_estimate_publisher(), 1)]))
-
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``estimator_node [--ros-args ...]``: run the estimator node; exit status as run_node."""

@@ -11,8 +11,8 @@
 - :class:`StampJoin`: inputs of one control step collected by header stamp (lockstep).
 - :func:`wait_for_matches`: wait until publishers have their subscribers and subscriptions
   their publishers.
-- :func:`serve_in_stages`: a lockstep node's start-up (create, wait for both sides of each
-  match, create the next), then its processing loop.
+- :class:`StagedServer` (spun by :func:`serve_in_stages` for a node alone): a lockstep node's
+  start-up (create, wait for both sides of each match, create the next), then its processing.
 - :func:`diagnostic_array`: a ``diagnostic_msgs/DiagnosticArray`` of counters.
 - :func:`set_stamp_ns`: an exact integer-nanosecond stamp.
 
@@ -43,6 +43,7 @@ from boomstab_middleware.timeutil import split_nanoseconds
 
 __all__ = [
     'Periodic',
+    'StagedServer',
     'StampJoin',
     'declare_dataclass',
     'declare_node_parameters',
@@ -53,6 +54,7 @@ __all__ = [
     'serve_after_match',
     'serve_in_stages',
     'set_stamp_ns',
+    'spin_server',
     'wait_for_matches',
     'warn_counted',
     'yaml_value_comments',
@@ -321,6 +323,19 @@ class StampJoin:
         return len(self._groups)
 
 
+def _missing(node: Any, *, subscribers: Sequence[tuple[Any, int]],
+             publishers: Sequence[tuple[str, int]],
+             subscriptions: Sequence[tuple[Any, int]]) -> list[str]:
+    """The matches still short (see :func:`wait_for_matches`), as readable text."""
+    short = [f'{pub.topic_name} ({pub.get_subscription_count()}/{count} subscribers)'
+             for pub, count in subscribers if pub.get_subscription_count() < count]
+    short += [f'{topic} ({node.count_publishers(topic)}/{count} publishers)'
+              for topic, count in publishers if node.count_publishers(topic) < count]
+    short += [f'{sub.topic_name} ({sub.get_publisher_count()}/{count} matched publishers)'
+              for sub, count in subscriptions if sub.get_publisher_count() < count]
+    return short
+
+
 def wait_for_matches(
     node: Any,
     *,
@@ -350,18 +365,11 @@ def wait_for_matches(
     Returns:
         The topics still short of matches (empty when all matched).
     """
-    wanted_subscribers = list(subscribers)
-    wanted_publishers = list(publishers)
-    wanted_subscriptions = list(subscriptions)
+    wanted = {'subscribers': list(subscribers), 'publishers': list(publishers),
+              'subscriptions': list(subscriptions)}
 
     def missing() -> list[str]:
-        short = [f'{pub.topic_name} ({pub.get_subscription_count()}/{count} subscribers)'
-                 for pub, count in wanted_subscribers if pub.get_subscription_count() < count]
-        short += [f'{topic} ({node.count_publishers(topic)}/{count} publishers)'
-                  for topic, count in wanted_publishers if node.count_publishers(topic) < count]
-        short += [f'{sub.topic_name} ({sub.get_publisher_count()}/{count} matched publishers)'
-                  for sub, count in wanted_subscriptions if sub.get_publisher_count() < count]
-        return short
+        return _missing(node, **wanted)
 
     deadline = time.monotonic() + timeout_sec
     while missing() and node.ok():
@@ -439,49 +447,91 @@ def _is_subscription(entity: Any) -> bool:
     return callable(getattr(entity, 'get_publisher_count', None))
 
 
-def serve_in_stages(
-    node: Any,
-    *,
-    stages: Sequence[Callable[[], Iterable[tuple[Any, int]]]],
-    timeout_sec: float,
-    process: Callable[[], None],
-    on_serving: Callable[[], None] | None = None,
-) -> int:
-    """A lockstep node's start-up in stages, then spin and process until shutdown.
+class StagedServer:
+    """A lockstep node's start-up in stages, then its processing, one non-blocking tick at a time.
 
     Each stage creates publishers or subscriptions and returns ``(entity, count)`` pairs; the
     next stage starts once each publisher has ``count`` matched subscriptions and each
     subscription ``count`` matched publishers (its own, reader side). Creating an entity only
     after the previous ones have matched on this node's side is how a node tells its peers
     "ready": a peer that waits for that entity knows the earlier ones cannot drop a sample.
-    Callbacks run meanwhile (inputs that arrive are kept for :func:`process`). A stage that
-    does not match within ``timeout_sec`` is warned about and the start-up carries on.
+    Callbacks run meanwhile (inputs that arrive are kept for ``process``). A stage that does
+    not match within ``timeout_sec`` is warned about and the start-up carries on.
+
+    :meth:`tick` never spins: a node alone spins and ticks in :func:`serve_in_stages`; nodes
+    composed into one process (:mod:`boomstab_middleware.compose`) share one spin and tick
+    every server after it.
 
     Args:
         node: The node.
         stages: Callables run in order, each returning what to wait for.
         timeout_sec: Wall seconds to wait per stage.
-        process: Called after every ``spin_once`` (at least every 10 ms) once started.
+        process: Called on every tick once started.
         on_serving: Called once, when the start-up is done and serving begins.
+    """
+
+    def __init__(
+        self,
+        node: Any,
+        *,
+        stages: Sequence[Callable[[], Iterable[tuple[Any, int]]]],
+        timeout_sec: float,
+        process: Callable[[], None],
+        on_serving: Callable[[], None] | None = None,
+    ) -> None:
+        self.node = node
+        self.stages = list(stages)
+        self.timeout_sec = timeout_sec
+        self.process = process
+        self.on_serving = on_serving
+        self.serving = False
+        self._wanted: list[tuple[Any, int]] | None = None
+        self._deadline = 0.0
+
+    def tick(self) -> None:
+        """Advance the start-up as far as the matches allow, or process once serving."""
+        while not self.serving:
+            if self._wanted is None:
+                if not self.stages:
+                    self.node.get_logger().info('start-up done: every stage matched, serving')
+                    self.serving = True
+                    if self.on_serving is not None:
+                        self.on_serving()
+                    break
+                self._wanted = list(self.stages.pop(0)())
+                self._deadline = time.monotonic() + self.timeout_sec
+            short = _missing(
+                self.node, subscribers=[p for p in self._wanted if not _is_subscription(p[0])],
+                publishers=[],
+                subscriptions=[p for p in self._wanted if _is_subscription(p[0])])
+            if short and time.monotonic() < self._deadline:
+                return
+            if short:
+                self.node.get_logger().warning(
+                    f'carrying on without a full match after {self.timeout_sec} s: '
+                    f'{", ".join(short)}')
+            self._wanted = None
+        self.process()
+
+
+def serve_in_stages(node: Any, **options: Any) -> int:
+    """A node alone: a :class:`StagedServer` (``options`` are its own) spun and ticked.
 
     Returns:
         0 (after SIGINT/SIGTERM or shutdown).
     """
-    for stage in stages:
-        wanted = list(stage())
-        short = wait_for_matches(
-            node, subscribers=[pair for pair in wanted if not _is_subscription(pair[0])],
-            subscriptions=[pair for pair in wanted if _is_subscription(pair[0])],
-            timeout_sec=timeout_sec)
-        if short:
-            node.get_logger().warning(
-                f'carrying on without a full match after {timeout_sec} s: {", ".join(short)}')
-    node.get_logger().info('start-up done: every stage matched, serving')
-    if on_serving is not None:
-        on_serving()
+    return spin_server(node, StagedServer(node, **options))
+
+
+def spin_server(node: Any, server: Any) -> int:
+    """Spin ``node`` (at least every 10 ms) and tick ``server`` after each spin, until shutdown.
+
+    Returns:
+        0 (after SIGINT/SIGTERM or shutdown).
+    """
     while node.ok():
         node.spin_once(0.01)
-        process()
+        server.tick()
     return 0
 
 

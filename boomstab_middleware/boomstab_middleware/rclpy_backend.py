@@ -33,9 +33,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from boomstab_middleware.descriptors import ParamSpec
 from boomstab_middleware.names import normalize_type_name
 from boomstab_middleware.qos import Durability, History, QosProfile, Reliability, as_qos_profile
+from boomstab_middleware.rclpy_waitset import LeanSpinner, lean_spin_enabled
 
-__all__ = ['RclpyNode', 'create_node', 'descriptor_of', 'message_type', 'shutdown',
-           'to_rclpy_qos']
+__all__ = ['RclpyNode', 'create_composed_nodes', 'create_node', 'descriptor_of', 'message_type',
+           'shutdown', 'to_rclpy_qos']
 
 
 def to_rclpy_qos(qos: QosProfile | int | QoSProfile) -> QoSProfile:
@@ -66,12 +67,25 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
     ``rclpy.spin_once(node)`` adds the node to the global executor and removes it again on every
     call, which rebuilds the executor's wait set each time and drops the callbacks a single wait
     found ready but the call did not run (measured by bench/bench_lockstep.py --profile).
+    ``spin_once`` waits on a :class:`~boomstab_middleware.rclpy_waitset.LeanSpinner` of that
+    executor (one wait set, subscriptions taken directly) unless ``BOOMSTAB_RCLPY_SPIN`` is
+    ``executor``; nodes composed into one process share one executor and one spinner.
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._own_executor = SingleThreadedExecutor(context=self.context)
         self._own_executor.add_node(self)
+        self._spinner: LeanSpinner | None = (
+            LeanSpinner([self], self._own_executor) if lean_spin_enabled() else None)
+
+    def share_executor(self, executor: Any, spinner: LeanSpinner | None) -> None:
+        """Spin on ``executor`` (and ``spinner``) shared with other nodes of this process."""
+        self._own_executor.remove_node(self)
+        self._own_executor.shutdown(timeout_sec=0)
+        self._own_executor = executor
+        executor.add_node(self)
+        self._spinner = spinner
 
     def _executor(self) -> Any:
         """The node's executor (added back if another executor took the node meanwhile)."""
@@ -115,7 +129,11 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
     def spin_once(self, timeout_sec: float | None = None) -> None:
         """One callback, or wait up to ``timeout_sec`` (returns quietly once shut down)."""
         with contextlib.suppress(ExternalShutdownException):
-            self._executor().spin_once(timeout_sec=timeout_sec)
+            if self._spinner is None:
+                self._executor().spin_once(timeout_sec=timeout_sec)
+            elif self.ok():
+                self._executor()
+                self._spinner.spin_once(timeout_sec)
 
     def ok(self) -> bool:
         """rclpy.ok for this node's context."""
@@ -131,9 +149,10 @@ class RclpyNode(rclpy.node.Node):  # type: ignore[misc]
             self._executor().spin()
 
     def destroy_node(self) -> None:
-        """rclpy's, after leaving the node's executor."""
+        """rclpy's, after leaving the node's executor (shut down once its last node left)."""
         self._own_executor.remove_node(self)
-        self._own_executor.shutdown(timeout_sec=0)
+        if not self._own_executor.get_nodes():
+            self._own_executor.shutdown(timeout_sec=0)
         super().destroy_node()
 
 
@@ -157,6 +176,35 @@ def create_node(argv: Sequence[str], node_name: str) -> RclpyNode:
     """rclpy.init with the command line (rcl parses --ros-args), then the node."""
     rclpy.init(args=['boomstab', *argv])
     return RclpyNode(node_name)
+
+
+def create_composed_nodes(
+    nodes: Sequence[tuple[Sequence[str], str]],
+) -> tuple[list[RclpyNode], Callable[[float | None], None]]:
+    """rclpy.init once, then one node per ``(ros arguments, name)`` on one executor.
+
+    Each node parses only its own arguments (``use_global_arguments=False``), as a process
+    of its own would. Returns the nodes and the shared spin (the lean one unless
+    ``BOOMSTAB_RCLPY_SPIN=executor``).
+    """
+    rclpy.init(args=['boomstab'])
+    created = [RclpyNode(name, cli_args=list(argv), use_global_arguments=False)
+               for argv, name in nodes]
+    executor = SingleThreadedExecutor(context=created[0].context)
+    spinner = LeanSpinner(created, executor) if lean_spin_enabled() else None
+    for node in created:
+        node.share_executor(executor, spinner)
+
+    def spin(timeout_sec: float | None) -> None:
+        with contextlib.suppress(ExternalShutdownException):
+            if not rclpy.ok(context=executor.context):
+                return
+            if spinner is None:
+                executor.spin_once(timeout_sec=timeout_sec)
+            else:
+                spinner.spin_once(timeout_sec)
+
+    return created, spin
 
 
 def shutdown() -> None:

@@ -81,9 +81,11 @@ def test_demo_writes_everything_and_replaces_only_its_own_entries(tmp_path: Path
     scenario.write_text('name: short\nduration_s: 0.4\ncommand:\n  - {t: 0.0, u: 0.0}\n'
                         '  - {t: 0.05, u: 1.0}\n  - {t: 0.2, u: 0.0}\n  - {t: 0.25, u: -1.0}\n'
                         '  - {t: 0.35, u: 0.0}\n')
-    domain = fresh_domain_id()
+    domains = {fresh_domain_id()}
+    while len(domains) < 2:  # the two runs go side by side, one domain each
+        domains.add(fresh_domain_id())
     assert cli.main(['demo', '--out', str(out), '--scenario', str(scenario), '--domain-id',
-                     str(domain), '--quiet']) == 0
+                     *map(str, sorted(domains)), '--quiet']) == 0
     assert (out / 'mine.txt').read_text() == 'not the demo\'s'
     assert not (out / 'figures' / 'stale.png').exists()
     assert sorted(p.name for p in (out / 'figures').iterdir()) == sorted(FIGURES)

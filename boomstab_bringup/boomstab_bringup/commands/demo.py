@@ -21,10 +21,12 @@ import random
 import shutil
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from boomstab_bringup.bringup import BringupOptions, run_bringup
 from boomstab_bringup.lab.report import ReportRun, write_report
 
 NAME = 'demo'
@@ -41,14 +43,72 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='output folder (default out/demo)')
     parser.add_argument('--scenario', type=Path, default=None,
                         help='scenario YAML (default: the paper profile, seed Figure 14)')
-    parser.add_argument('--domain-id', type=int, default=None,
-                        help='ROS_DOMAIN_ID for the nodes (default: $ROS_DOMAIN_ID if set, else '
-                             'a random one in [100, 200], so that other DDS processes on this '
-                             'machine cannot cross-talk with the demo)')
+    parser.add_argument('--domain-id', type=int, nargs='+', default=None, metavar='ID',
+                        help='ROS_DOMAIN_IDs of the two runs, which run side by side, one '
+                             'domain each (one id: the second run takes the next; default: '
+                             '$ROS_DOMAIN_ID and the next, else two random ones in [100, 200], '
+                             'so that other DDS processes cannot cross-talk with the demo)')
+    parser.add_argument('--one-at-a-time', action='store_true',
+                        help='run the two bringups one after the other instead of side by side')
     parser.add_argument('--backend', choices=('rclpy', 'dds'), default=None,
                         help='middleware of the nodes (default: rclpy where it imports and '
                              '$BOOMSTAB_MIDDLEWARE is not dds, else dds)')
     parser.add_argument('--quiet', action='store_true', help='no progress display')
+
+
+def _start_bringup(label: str, controller: str, run_dir: Path, *, scenario: Path | None,
+                   backend: str, domain_id: int, quiet: bool) -> subprocess.Popen[str]:
+    """``boomstab bringup`` of one run as a child: its own ROS_DOMAIN_ID, output relayed.
+
+    On rclpy the four nodes are composed into one process (``--composed``).
+    """
+    argv = [sys.executable, '-m', 'boomstab_bringup.cli', 'bringup', '--controller', controller,
+            '--out', str(run_dir), '--backend', backend, '--domain-id', str(domain_id)]
+    if backend == 'rclpy':
+        argv.append('--composed')
+    if scenario is not None:
+        argv += ['--scenario', str(scenario)]
+    if quiet:
+        argv.append('--quiet')
+    print(f'== bringup: {label} (controller {controller}, {backend}, lockstep, '
+          f'ROS_DOMAIN_ID {domain_id}) -> {run_dir}', flush=True)
+    process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               stdin=subprocess.DEVNULL, text=True, bufsize=1)
+    threading.Thread(target=_relay, args=(process, run_dir.name), daemon=True).start()
+    return process
+
+
+def _relay(process: subprocess.Popen[str], prefix: str) -> None:
+    """Print a child's output lines, each after the name of its run."""
+    assert process.stdout is not None
+    for line in process.stdout:
+        text = line.rstrip('\r\n').split('\r')[-1]
+        if text:
+            print(f'[{prefix}] {text}', flush=True)
+
+
+def domain_ids(given: Sequence[int] | None) -> tuple[int, int]:
+    """The ROS_DOMAIN_IDs of the two runs: one each, so that they cannot cross-talk.
+
+    Given: one id (the second run takes the next one) or two. Else ``$ROS_DOMAIN_ID`` and
+    the next one, else two different random ids in [100, 200].
+
+    Raises:
+        ValueError: More than two ids, two equal ones, or one outside [0, 232].
+    """
+    ids = list(given or ())
+    if not ids and os.environ.get('ROS_DOMAIN_ID', '').strip():
+        ids = [int(os.environ['ROS_DOMAIN_ID'])]
+    if not ids:
+        ids = random.SystemRandom().sample(range(100, 201), 2)
+    if len(ids) == 1:
+        ids.append(ids[0] + 1 if ids[0] < 232 else ids[0] - 1)
+    if len(ids) != 2 or ids[0] == ids[1]:
+        raise ValueError(f'--domain-id: one id or two different ones, got {ids}')
+    for value in ids:
+        if not 0 <= value <= 232:
+            raise ValueError(f'--domain-id: must be in [0, 232], got {value}')
+    return ids[0], ids[1]
 
 
 def _start_replay(run_info: ReportRun) -> subprocess.Popen[bytes]:
@@ -77,40 +137,63 @@ def _clean(out: Path) -> None:
             path.unlink()
 
 
+def _finish_bringup(folder: str, started_run: tuple[subprocess.Popen[str], float, ReportRun],
+                    stages: dict[str, float],
+                    replays: dict[str, tuple[subprocess.Popen[bytes], float]]) -> int:
+    """Wait for one bringup; on success start its replay (beside what still runs)."""
+    process, started_at, run_info = started_run
+    status = process.wait()
+    stages[f'bringup_{folder}_s'] = round(time.monotonic() - started_at, 2)
+    if status != 0:
+        print(f'demo: bringup {run_info.label} failed (status {status}; see '
+              f'{run_info.run_dir / "logs"})', file=sys.stderr)
+        return status
+    replays[folder] = (_start_replay(run_info), time.monotonic())
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the demo; 0 when every stage succeeded."""
     out: Path = args.out
+    try:
+        domains = domain_ids(args.domain_id)
+    except ValueError as exc:
+        print(f'demo: error: {exc}', file=sys.stderr)
+        return 2
     out.mkdir(parents=True, exist_ok=True)
     _clean(out)
-    domain_id = args.domain_id
-    if domain_id is None and not os.environ.get('ROS_DOMAIN_ID', '').strip():
-        domain_id = random.SystemRandom().randint(100, 200)
-    shown = domain_id if domain_id is not None else os.environ['ROS_DOMAIN_ID']
     from boomstab_middleware.backend import backend_name  # noqa: PLC0415 - reads the env
 
     backend = args.backend or backend_name()
-    print(f'demo: ROS_DOMAIN_ID {shown}, nodes on the {backend} backend', flush=True)
+    layout = 'one after the other' if args.one_at_a_time else 'side by side'
+    nodes = ('one process: plant, estimator, controller and recorder nodes composed on one '
+             'executor' if backend == 'rclpy' else 'four node processes (plant, estimator, '
+             'controller, recorder)')
+    print(f'demo: two bringups {layout} (ROS_DOMAIN_ID {domains[0]} and {domains[1]}), each '
+          f'{nodes}, on the {backend} backend, lockstep, recorded into MCAP bags; replay and '
+          'report from the bags', flush=True)
     stages: dict[str, float] = {}
     started = time.monotonic()
     runs: list[ReportRun] = []
+    bringups: dict[str, tuple[subprocess.Popen[str], float, ReportRun]] = {}
     replays: dict[str, tuple[subprocess.Popen[bytes], float]] = {}
     try:
-        for label, controller, folder in RUNS:
-            print(f'== bringup: {label} (controller {controller}, {backend}, lockstep) -> '
-                  f'{out / folder}', flush=True)
-            stage = time.monotonic()
-            result = run_bringup(BringupOptions(
-                scenario=args.scenario, controller=controller, out=out / folder,
-                backend=backend, domain_id=domain_id, progress=not args.quiet))
-            stages[f'bringup_{folder}_s'] = round(time.monotonic() - stage, 2)
-            if result.status != 0:
-                print(f'demo: bringup {label} failed: {result.message}', file=sys.stderr)
-                return result.status
+        for (label, controller, folder), domain_id in zip(RUNS, domains, strict=True):
             run_info = ReportRun(label=label, controller=controller, run_dir=out / folder,
                                  replay_dir=out / 'replay' / folder)
             runs.append(run_info)
-            # The replay runs beside the next bringup (niced: the lockstep loop goes first).
-            replays[folder] = (_start_replay(run_info), time.monotonic())
+            bringups[folder] = (_start_bringup(
+                label, controller, out / folder, scenario=args.scenario, backend=backend,
+                domain_id=domain_id, quiet=args.quiet), time.monotonic(), run_info)
+            if args.one_at_a_time:
+                status = _finish_bringup(folder, bringups[folder], stages, replays)
+                if status != 0:
+                    return status
+        for folder, started_run in bringups.items():
+            if folder not in replays:
+                status = _finish_bringup(folder, started_run, stages, replays)
+                if status != 0:
+                    return status
         for folder, (process, started_at) in replays.items():
             status = process.wait()
             stages[f'replay_{folder}_s'] = round(time.monotonic() - started_at, 2)
@@ -120,10 +203,16 @@ def run(args: argparse.Namespace) -> int:
                       file=sys.stderr)
                 return status
     finally:
-        for process, _ in replays.values():
+        children: list[subprocess.Popen[Any]] = [p for p, _, _ in bringups.values()]
+        children += [p for p, _ in replays.values()]
+        for process in children:
             if process.poll() is None:
-                process.kill()
-                process.wait()
+                process.terminate()
+                try:
+                    process.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+                    process.wait()
     stage = time.monotonic()
     scenario_name = args.scenario.stem if args.scenario is not None else 'paper'
     report = write_report(out, runs, scenario_name=scenario_name)
