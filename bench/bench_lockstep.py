@@ -43,7 +43,8 @@ import bench_dds  # noqa: E402  (bench/bench_dds.py: the one-hop and ring latenc
 PACKAGES = ('boomstab_middleware', 'boomstab_sim', 'boomstab_estimator', 'boomstab_controller',
             'boomstab_bringup')
 NODES = ('plant_node', 'estimator_node', 'controller_node', 'recorder_node')
-REAL_TIME_TARGET = 2.0  # [1] issue 13 target 2: plant time / wall time at least this
+REAL_TIME_TARGET = 2.0  # [1] issue 13 target 2: plant time / wall time at least this (DDS)
+RCLPY_REAL_TIME_TARGET = 1.0  # [1] issue 21: lockstep with recording at least 1x on rclpy
 STEP_TARGET_HOPS = 1.5  # [1] issue 13 target 2: per-step time within 1.5 x three one-hop latencies
 _CPU = re.compile(r'(\w+): cpu (?P<s>[0-9.]+) s in run')
 _LOOP = re.compile(r'(?P<n>\d+) steps in (?P<s>[0-9.]+) s')
@@ -73,11 +74,21 @@ def backend_env(backend: str, prefix: str = '') -> dict[str, str]:
     return env
 
 
+# rclpy variants (A/B): how the nodes spin and whether they share one process.
+RCLPY_VARIANTS = {
+    'executor': ({'BOOMSTAB_RCLPY_SPIN': 'executor'}, ()),  # rclpy's SingleThreadedExecutor
+    'lean': ({'BOOMSTAB_RCLPY_SPIN': 'lean'}, ()),  # one WaitSet, subscriptions taken directly
+    'composed': ({'BOOMSTAB_RCLPY_SPIN': 'lean'}, ('--composed',)),  # one process, one executor
+}
+
+
 def run_bringup(python: str, backend: str, out: Path, env: dict[str, str], *,
-                scenario: Path | None, profile: Path | None, timeout_s: float) -> dict[str, float]:
-    """One recorded lockstep bringup; its figures (wall, loop, CPU per node)."""
+                scenario: Path | None, profile: Path | None, timeout_s: float,
+                extra: tuple[str, ...] = ()) -> dict[str, float]:
+    """One recorded lockstep bringup; its figures (wall, loop, CPU per node or process)."""
     argv = [python, '-m', 'boomstab_bringup.bringup', '--backend', backend, '--out', str(out),
-            '--controller', 'fuzzy_pd', '--domain-id', str(random.randint(1, 230)), '--quiet']
+            '--controller', 'fuzzy_pd', '--domain-id', str(random.randint(1, 230)), '--quiet',
+            *extra]
     if scenario is not None:
         argv += ['--scenario', str(scenario)]
     if profile is not None:
@@ -93,14 +104,15 @@ def run_bringup(python: str, backend: str, out: Path, env: dict[str, str], *,
     figures: dict[str, float] = {'process_wall_s': wall,
                                  'bringup_wall_s': float(metrics['bringup']['wall_s']),
                                  'messages': float(metrics['bringup']['recorded_messages'])}
-    for node in NODES:
+    composed = '--composed' in extra
+    for node in ('composed',) if composed else NODES:
         text = (out / 'logs' / f'{node}.log').read_text(encoding='utf-8', errors='replace')
         cpu = [float(m['s']) for m in _CPU.finditer(text)]
         figures[f'cpu_{node}_s'] = cpu[-1] if cpu else float('nan')
-        if node == 'plant_node':
+        if node in ('plant_node', 'composed'):
             loop = _LOOP.search(text)
             if loop is None:
-                raise RuntimeError(f'no loop time in {out / "logs" / "plant_node.log"}')
+                raise RuntimeError(f'no loop time in {out / "logs" / f"{node}.log"}')
             figures['steps'] = float(loop['n'])
             figures['loop_s'] = float(loop['s'])
     return figures
@@ -134,6 +146,10 @@ def main() -> int:
     parser.add_argument('--rounds', type=int, default=1000, help='latency rounds (baseline)')
     parser.add_argument('--scenario', type=Path, default=None,
                         help='scenario YAML (default: the paper profile)')
+    parser.add_argument('--rclpy-variants', nargs='+', choices=tuple(RCLPY_VARIANTS),
+                        default=list(RCLPY_VARIANTS),
+                        help='rclpy runs, A/B: executor (rclpy\'s SingleThreadedExecutor), '
+                             'lean (one wait set), composed (one process, lean)')
     parser.add_argument('--profile', action='store_true', help='cProfile every node (slower)')
     parser.add_argument('--top', type=int, default=8, help='profile entries per node')
     parser.add_argument('--out', type=Path, default=None, help='keep the runs here')
@@ -159,33 +175,41 @@ def main() -> int:
 
     ros = ros_python()
     work = options.out or Path(tempfile.mkdtemp(prefix='bench_lockstep_'))
-    for backend in options.backends:
+    runs = [(backend, variant) for backend in options.backends
+            for variant in (options.rclpy_variants if backend == 'rclpy' else ('',))]
+    for backend, variant in runs:
         if backend == 'rclpy' and ros is None:
             print('rclpy: skipped, no ROS 2 Python (set BOOMSTAB_ROS_PYTHON and '
                   'BOOMSTAB_ROS_MSGS_PREFIX, or make ros-venv)')
             continue
         python, prefix = (sys.executable, '') if backend == 'dds' else ros  # type: ignore[misc]
-        out = work / backend
-        profile = work / f'profile_{backend}' if options.profile else None
-        figures = run_bringup(python, backend, out, backend_env(backend, prefix),
+        name = f'{backend}_{variant}' if variant else backend
+        out = work / name
+        profile = work / f'profile_{name}' if options.profile else None
+        env_extra, extra = RCLPY_VARIANTS[variant] if variant else ({}, ())
+        figures = run_bringup(python, backend, out, {**backend_env(backend, prefix), **env_extra},
                               scenario=options.scenario, profile=profile,
-                              timeout_s=options.timeout)
+                              timeout_s=options.timeout, extra=extra)
         real_time = sim_s / figures['bringup_wall_s']
         loop_real_time = sim_s / figures['loop_s']
         step_us = figures['loop_s'] / figures['steps'] * 1e6
-        print(f'{backend}_bringup_wall_s: {figures["bringup_wall_s"]:.2f}  '
+        target = RCLPY_REAL_TIME_TARGET if backend == 'rclpy' else REAL_TIME_TARGET
+        print(f'{name}_bringup_wall_s: {figures["bringup_wall_s"]:.2f}  '
               f'({sim_s:g} s of plant time, {figures["messages"]:.0f} messages recorded)')
-        print(f'{backend}_real_time: {real_time:.2f}  target >= {REAL_TIME_TARGET:g}: '
-              f'{verdict(real_time >= REAL_TIME_TARGET)}')
-        print(f'{backend}_loop_real_time: {loop_real_time:.2f}  (the plant loop alone)')
-        print(f'{backend}_step_us: {step_us:.1f}  target <= {step_target_us:.1f} '
+        print(f'{name}_real_time: {real_time:.2f}  target >= {target:g}: '
+              f'{verdict(real_time >= target)}')
+        print(f'{name}_loop_real_time: {loop_real_time:.2f}  (the plant loop alone)')
+        print(f'{name}_step_us: {step_us:.1f}  target <= {step_target_us:.1f} '
               f'(1.5 x ring3): {verdict(step_us <= step_target_us)}  '
               f'ratio to ring3 {step_us / (ring3_s * 1e6):.2f}')
-        for node in NODES:
+        cpu_total = 0.0
+        for node in ('composed',) if '--composed' in extra else NODES:
             cpu = figures[f'cpu_{node}_s'] / figures['steps'] * 1e6
-            print(f'{backend}_cpu_{node}_us_per_step: {cpu:.1f}')
+            cpu_total += cpu
+            print(f'{name}_cpu_{node}_us_per_step: {cpu:.1f}')
+        print(f'{name}_cpu_total_us_per_step: {cpu_total:.1f}')
         if profile is not None:
-            print(f'{backend}: profiled run (cProfile overhead: the figures above are not the '
+            print(f'{name}: profiled run (cProfile overhead: the figures above are not the '
                   'targets\')')
             print_profile(profile, top=options.top)
     load = os.getloadavg()

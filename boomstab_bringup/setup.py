@@ -27,6 +27,7 @@ setup(
             'bringup = boomstab_bringup.bringup:main',
             'replay = boomstab_bringup.replay:main',
             'recorder_node = boomstab_bringup.recorder_node:main',
+            'rig_driver = boomstab_bringup.rig_driver:main',
         ],
     },
 )

@@ -52,6 +52,7 @@ from boomstab_controller.core.params import NODE_NAME, default_params_path
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
 from boomstab_middleware import (
     DEFAULT_QOS,
+    SENSOR_DATA_QOS,
     message_type,
     run_node,
     stamp_to_nanoseconds,
@@ -75,6 +76,7 @@ from boomstab_middleware.timeutil import nanoseconds_to_seconds
 __all__ = ['ControllerNode', 'ControllerNodeOptions', 'main']
 
 _NS_PER_S = 1_000_000_000  # [ns/s] definition
+_PRESSURE_QOS = {'reliable': DEFAULT_QOS, 'sensor_data': SENSOR_DATA_QOS}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -90,8 +92,12 @@ class ControllerNodeOptions:
     scenario_file: str = ''  # scenario whose middleware faults act on estimate ('' = none)
     resume_after_s: float = 0.05  # s of good inputs before control returns (reasoning)
     resume_blend_s: float = 0.02  # s, linear blend of the correction on the return (reasoning)
+    pressure_qos: str = 'reliable'  # 'reliable' (lockstep) or 'sensor_data' (best effort)
 
     def __post_init__(self) -> None:
+        if self.pressure_qos not in _PRESSURE_QOS:
+            raise ValueError(f'pressure_qos: must be one of {", ".join(_PRESSURE_QOS)}, '
+                             f'got {self.pressure_qos!r}')
         require_positive(self, ('estimate_timeout_s', 'match_timeout_s', 'diagnostics_period_s',
                                 'control_period_s'))
         for name in ('resume_after_s', 'resume_blend_s'):
@@ -119,6 +125,8 @@ _OPTION_DESCRIPTIONS = {
                      'are injected on arrival; empty: none',
     'resume_after_s': '[s] inputs usable this long before control returns after a fallback',
     'resume_blend_s': '[s] the correction is blended in linearly over this time on the return',
+    'pressure_qos': "QoS of the work-port pressure subscriptions: 'reliable' (ROS default, "
+                    "lockstep) or 'sensor_data' (best effort, matches any transducer driver)",
 }
 
 
@@ -400,7 +408,8 @@ class ControllerNode:
                     self._on_operator_command, DEFAULT_QOS), 1),
                 *[(self.node.create_subscription(
                     fluid_pressure, f'work_port/{name}/pressure',
-                    lambda msg, name=name: self._on_pressure(name, msg), DEFAULT_QOS), wait)
+                    lambda msg, name=name: self._on_pressure(name, msg),
+                    _PRESSURE_QOS[self.options.pressure_qos]), wait)
                   for name in ('extend', 'retract')]]
 
 

@@ -9,7 +9,7 @@ import pytest
 from boomstab_bringup.cli import build_parser, main
 
 COMMANDS = ('bringup', 'calibrate', 'compare', 'demo', 'poles', 'ranges', 'reindex', 'replay',
-            'sim', 'tune')
+            'rig', 'sim', 'tune')
 
 
 def test_top_level_help_lists_every_command(capsys: pytest.CaptureFixture[str]) -> None:
