@@ -7,12 +7,14 @@ gets as a process of its own. The nodes share one context, one ``SingleThreadedE
 one :class:`~boomstab_middleware.rclpy_waitset.LeanSpinner`, so a message from one node to
 another is taken in the same wait that saw it, without a process switch.
 
-Exactly one node drives (its application has ``run()`` and no ``server()``: the lockstep
+At most one node drives (its application has ``run()`` and no ``server()``: the lockstep
 plant); every other application offers ``server()``, an object whose ``tick()`` does the work
 of one pass of its own loop without spinning (``StagedServer`` of the nodekit, the recorder),
-and optionally ``finish()`` (called once after the driver's run). Every node's ``spin_once``
-then spins the shared executor and ticks every server, so the driver's waits serve the whole
-process. ``ros2 run`` of each node alone is unchanged (:func:`boomstab_middleware.run_node`).
+and optionally ``finish()`` (called once after the driver's run). Without a driver (nodes
+served by another process, as the rig's) the process spins until shutdown. Every node's
+``spin_once`` then spins the shared executor and ticks every server, so the driver's waits serve
+the whole process. ``ros2 run`` of each node alone is unchanged
+(:func:`boomstab_middleware.run_node`).
 """
 
 from __future__ import annotations
@@ -107,8 +109,8 @@ def run_composed(specs: Sequence[NodeSpec]) -> int:
     """Create the nodes, build their applications, run the driver; the exit status.
 
     Returns:
-        The driver's run() status, or 2 after a one-line error (bad parameters, not exactly
-        one driver, not the rclpy backend).
+        The driver's run() status (0 without one), or 2 after a one-line error (bad
+        parameters, more than one driver, not the rclpy backend).
     """
     if backend_name() != 'rclpy':
         print('compose: error: nodes composed into one process need the rclpy backend '
@@ -127,16 +129,21 @@ def run_composed(specs: Sequence[NodeSpec]) -> int:
                 print(f'{node.get_name()}: error: {exc}', file=sys.stderr)
                 return 2
         drivers = [app for app in apps if not callable(getattr(app, 'server', None))]
-        if len(drivers) != 1:
-            print(f'compose: error: exactly one node must drive (run() without server()), '
+        if len(drivers) > 1:
+            print(f'compose: error: at most one node may drive (run() without server()), '
                   f'got {len(drivers)}', file=sys.stderr)
             return 2
-        composition.servers = [app.server() for app in apps if app is not drivers[0]]
+        composition.servers = [app.server() for app in apps if app not in drivers]
         for node in nodes:
             node.spin_once = composition.spin_once  # type: ignore[method-assign]  # all nodes
         cpu_start = time.process_time()
         try:
-            status = int(drivers[0].run() or 0)
+            if drivers:
+                status = int(drivers[0].run() or 0)
+            else:
+                status = 0
+                while nodes[0].ok():
+                    composition.spin_once(0.01)
         except KeyboardInterrupt:
             status = 0
         finally:

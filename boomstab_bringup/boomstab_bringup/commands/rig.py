@@ -20,7 +20,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from boomstab_bringup.bringup import BACKENDS, NAMESPACE, NODE_MODULES, config_path
+from boomstab_bringup.bringup import (
+    BACKENDS,
+    COMPOSED,
+    NAMESPACE,
+    NODE_CLASSES,
+    NODE_MODULES,
+    config_path,
+)
 from boomstab_bringup.supervisor import ChildSpec, Supervisor
 
 NAME = 'rig'
@@ -44,6 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='the next sample only once the last one was answered')
     parser.add_argument('--backend', choices=BACKENDS, default='dds',
                         help='middleware of the nodes (default dds)')
+    parser.add_argument('--composed', action='store_true',
+                        help='recorder, estimator and controller in one process on one executor '
+                             '(rclpy backend); the driver stays a process of its own')
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID (default: inherited)')
     parser.add_argument('--out', type=Path, default=Path('out/rig'),
@@ -59,14 +69,20 @@ def child_specs(args: argparse.Namespace, *, bag: Path) -> list[ChildSpec]:
     own = {'recorder_node': [str(config_path('recorder_node.yaml'))]}
     overrides = {'recorder_node': [f'bag_path:={bag}']}
     specs = []
+    composed = []
     for name in NODES:
-        argv = [sys.executable, '-m', NODE_MODULES[name], '--ros-args', '-r',
-                f'__ns:={NAMESPACE}']
+        ros_args = ['--ros-args', '-r', f'__ns:={NAMESPACE}']
         for params_file in (*own.get(name, ()), rig_file):
-            argv += ['--params-file', params_file]
+            ros_args += ['--params-file', params_file]
         for override in overrides.get(name, ()):
-            argv += ['-p', override]
-        specs.append(ChildSpec(name=name, argv=argv, env=env))
+            ros_args += ['-p', override]
+        specs.append(ChildSpec(name=name, argv=[sys.executable, '-m', NODE_MODULES[name],
+                                                *ros_args], env=env))
+        composed.append({'factory': NODE_CLASSES[name], 'name': name, 'argv': ros_args})
+    if args.composed:
+        specs = [ChildSpec(name=COMPOSED, argv=[
+            sys.executable, '-m', 'boomstab_middleware.compose', '--nodes',
+            json.dumps(composed)], env=env)]
     driver = [sys.executable, '-m', 'boomstab_bringup.rig_driver', '--ros-args', '-r',
               f'__ns:={NAMESPACE}', '-p', f'period_s:={args.period}',
               '-p', f'duration_s:={float(args.duration)}',
@@ -78,7 +94,14 @@ def child_specs(args: argparse.Namespace, *, bag: Path) -> list[ChildSpec]:
 
 
 def run_rig(args: argparse.Namespace) -> tuple[int, dict[str, Any]]:
-    """Run the rig; (status, the summary written to OUT/rig.json)."""
+    """Run the rig; (status, the summary written to OUT/rig.json).
+
+    Raises:
+        FileExistsError: OUT/bag exists.
+        ValueError: ``--composed`` on another backend than rclpy.
+    """
+    if args.composed and args.backend != 'rclpy':
+        raise ValueError('--composed: the nodes compose on the rclpy backend only')
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     bag = out / 'bag'
@@ -97,8 +120,9 @@ def run_rig(args: argparse.Namespace) -> tuple[int, dict[str, Any]]:
     failure = ''
     try:
         supervisor.start()
+        names = (DRIVER, COMPOSED) if args.composed else (DRIVER, *NODES)
         while True:
-            ended = [supervisor.exited(name) for name in (DRIVER, *NODES)]
+            ended = [supervisor.exited(name) for name in names]
             died = [e for e in ended if e is not None]
             if died:
                 if died[0].name != DRIVER or died[0].returncode != 0:
@@ -107,12 +131,13 @@ def run_rig(args: argparse.Namespace) -> tuple[int, dict[str, Any]]:
             time.sleep(0.05)
     finally:
         supervisor.stop_children(['estimator_node', 'controller_node', DRIVER])
-        supervisor.stop_children(['recorder_node'])
+        supervisor.stop_children(['recorder_node', COMPOSED])
         supervisor.stop()
     summary: dict[str, Any] = json.loads(lines[-1]) if lines else {}
     if not summary and status == 0:
         status, failure = 1, f'{DRIVER} printed no summary (see {out / "logs"})'
-    summary.update({'backend': args.backend, 'period_s': args.period, 'paced': args.paced,
+    summary.update({'backend': args.backend, 'composed': args.composed,
+                    'period_s': args.period, 'paced': args.paced,
                     'source': str(args.source or 'paper scenario'), 'bag': str(bag),
                     'wall_s': round(time.monotonic() - started, 3)})
     if failure:
@@ -125,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the rig and print its summary; the exit status."""
     try:
         status, summary = run_rig(args)
-    except FileExistsError as exc:
+    except (FileExistsError, ValueError) as exc:
         print(f'rig: error: {exc}', file=sys.stderr)
         return 2
     if status != 0:
