@@ -32,14 +32,11 @@ from __future__ import annotations
 from boomstab_middleware.dds_clock import DdsClock, DdsTime
 from boomstab_middleware.dds_config import (
     DISCOVERY_TOPIC,
-    DISCOVERY_TYPE,
-    MAX_DOMAIN_ID,
     DiscoveryRange,
     MiddlewareError,
     cyclone_config,
     discovery_range_from_env,
     domain_id_from_env,
-    static_peers_from_env,
 )
 from boomstab_middleware.dds_endpoints import DdsPublisher, DdsSubscription, DdsTimer
 from boomstab_middleware.dds_graph import DdsContext, default_context, shutdown_default_context
@@ -48,8 +45,6 @@ from boomstab_middleware.dds_qos import dds_qos
 
 __all__ = [
     'DISCOVERY_TOPIC',
-    'DISCOVERY_TYPE',
-    'MAX_DOMAIN_ID',
     'DdsClock',
     'DdsContext',
     'DdsNode',
@@ -65,5 +60,4 @@ __all__ = [
     'discovery_range_from_env',
     'domain_id_from_env',
     'shutdown_default_context',
-    'static_peers_from_env',
 ]
