@@ -1,6 +1,7 @@
 """Publishers, subscriptions and timers of the DDS backend.
 
-Part of the DDS backend (:mod:`boomstab_middleware.dds_backend`).
+Part of the DDS backend (:mod:`boomstab_middleware.dds_backend`). Nodes are typed ``Any`` here:
+:mod:`~boomstab_middleware.dds_node` imports this module, not the other way round.
 """
 
 from __future__ import annotations
@@ -8,7 +9,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import DDSException, InstanceState, ReadCondition, SampleState, ViewState
@@ -22,9 +23,6 @@ from boomstab_middleware.dds_qos import _typehash_user_data, dds_qos
 from boomstab_middleware.fastcdr import decoder, encoder
 from boomstab_middleware.names import dds_topic_name
 from boomstab_middleware.qos import QosProfile
-
-if TYPE_CHECKING:  # annotations only: dds_node imports this module
-    from boomstab_middleware.dds_node import DdsNode
 
 _TAKE_BATCH = 256  # samples taken per reader per wake-up
 _ANY_SAMPLE = SampleState.Any | ViewState.Any | InstanceState.Any  # take's default mask
@@ -46,7 +44,7 @@ def _endpoint(kind: Any, context: DdsContext, msg_type: type[Any], topic: str,
 class DdsPublisher:
     """A ROS publisher: one DDS writer on ``rt/<topic>``."""
 
-    def __init__(self, node: DdsNode, msg_type: type[Any], topic: str, qos: QosProfile) -> None:
+    def __init__(self, node: Any, msg_type: type[Any], topic: str, qos: QosProfile) -> None:
         self.msg_type = msg_type
         self.topic_name = topic
         self.qos = qos
@@ -95,7 +93,7 @@ class DdsSubscription:
     """A ROS subscription: one DDS reader on ``rt/<topic>``; callbacks run from spin."""
 
     def __init__(
-        self, node: DdsNode, msg_type: type[Any], topic: str,
+        self, node: Any, msg_type: type[Any], topic: str,
         callback: Callable[[Any], None], qos: QosProfile, *, raw: bool = False,
     ) -> None:
         self.msg_type = msg_type

@@ -1,6 +1,7 @@
 """The DDS participant of a process (:class:`DdsContext`) and the ROS graph it announces.
 
-Part of the DDS backend (:mod:`boomstab_middleware.dds_backend`).
+Part of the DDS backend (:mod:`boomstab_middleware.dds_backend`). Nodes are typed ``Any`` here:
+:mod:`~boomstab_middleware.dds_node` imports this module, not the other way round.
 """
 
 from __future__ import annotations
@@ -8,7 +9,7 @@ from __future__ import annotations
 import os
 import threading
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import Domain, DomainParticipant
@@ -30,9 +31,6 @@ from boomstab_middleware.dds_config import (
 from boomstab_middleware.dds_qos import _typehash_user_data, dds_qos
 from boomstab_middleware.dds_types import message_class
 from boomstab_middleware.qos import Durability, History, QosProfile, Reliability
-
-if TYPE_CHECKING:  # annotations only: dds_node imports this module
-    from boomstab_middleware.dds_node import DdsNode
 
 
 def _matched(get: Callable[[], list[int]]) -> list[int]:
@@ -107,7 +105,7 @@ class DdsContext:
                 f'({self.discovery_range.value}): {exc}{hint}') from exc
         self.gid = _gid(self.participant)
         self._topics: dict[str, tuple[Topic[Any], type[Any]]] = {}
-        self._nodes: list[DdsNode] = []
+        self._nodes: list[Any] = []
         self._closed = False
         discovery_profile = QosProfile(
             reliability=Reliability.RELIABLE, durability=Durability.TRANSIENT_LOCAL, depth=1)
@@ -144,13 +142,13 @@ class DdsContext:
             self._topics[dds_name] = (topic, msg_type)
             return topic
 
-    def add_node(self, node: DdsNode) -> None:
+    def add_node(self, node: Any) -> None:
         """Register a node in the graph information."""
         with self._lock:
             self._nodes.append(node)
         self.publish_discovery_info()
 
-    def remove_node(self, node: DdsNode) -> None:
+    def remove_node(self, node: Any) -> None:
         """Remove a node from the graph information."""
         with self._lock:
             if node in self._nodes:

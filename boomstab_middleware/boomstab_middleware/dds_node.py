@@ -328,8 +328,8 @@ class DdsNode:
 
 if TYPE_CHECKING:  # mypy checks that the DDS node satisfies the seam's Protocols
     _node: NodeLike = DdsNode('node')
-    _publisher: PublisherLike = DdsPublisher(_node, object, '/t', QosProfile())  # type: ignore[arg-type]
+    _publisher: PublisherLike = DdsPublisher(_node, object, '/t', QosProfile())
     _subscription: SubscriptionLike = DdsSubscription(
-        _node, object, '/t', print, QosProfile())  # type: ignore[arg-type]
+        _node, object, '/t', print, QosProfile())
     _timer: TimerLike = DdsTimer(DdsClock(), 1.0, print)
     _clock: ClockLike = DdsClock()

@@ -54,7 +54,7 @@ from boomstab_middleware.nodekit import (
     wait_for_matches,
     warn_counted,
 )
-from boomstab_middleware.timeutil import nanoseconds_to_seconds
+from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, nanoseconds_to_seconds
 from boomstab_sim.conversions import (
     boom_state_message,
     clock_message,
@@ -70,7 +70,7 @@ from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 __all__ = ['PlantNode', 'PlantNodeOptions', 'main']
 
-_NS_PER_S = 1_000_000_000  # [ns/s] definition
+_NS_PER_S = NANOSECONDS_PER_SECOND
 CLOSED_CENTRE = 0.0  # valve command, spool centred: the counterbalance valves hold the load
 INTRUSION_STATUS = 3  # exit status after another writer than the controller was on valve/command
 
@@ -465,7 +465,14 @@ class PlantNode:
         return 0
 
     def _run_lockstep(self) -> None:
+        # A line per second of plant time, so a node run alone shows how far it is (its
+        # answers come from other processes; waiting for them is otherwise silent).
+        report_every = max(1, round(1.0 / self.dt))
         for k in range(self.n_steps + 1):
+            if k and k % report_every == 0:
+                self.log.info(f'progress: plant time {k * self.dt:.3f} of '
+                              f'{self.n_steps * self.dt:.3f} s (step {k} of {self.n_steps}), '
+                              f'{self.counters["step_timeouts"]} step timeouts')
             self._await_recorder(k)
             self._await_kill(k)
             if not self.node.ok():

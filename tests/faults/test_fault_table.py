@@ -1,7 +1,7 @@
 """Every row of the README fault table: one fault injected into the paper scenario, in process.
 
 For each fault kind (cases in fault_cases.py) the in-process lockstep chain
-(:mod:`boomstab_bringup.lab.faultloop`, the nodes' step order) runs with ``off`` and ``fuzzy_pd``
+(:mod:`boomstab_lab.faultloop`, the nodes' step order) runs with ``off`` and ``fuzzy_pd``
 on the faulty scenario. Held: the valve command stays in [-1, 1]; no Table 6 event's overshoot
 or settling time with fuzzy PD is more than 5 % worse than with no control; the supervision
 falls back for the stated reason within the stated detection time (reorder by one step is
@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 from fault_cases import CASES, write_case  # type: ignore[import-not-found]
 
-from boomstab_bringup.lab.faultloop import FaultRun, fault_case_metrics, run_faulty_chain
-from boomstab_bringup.lab.rest_envelope import rest_traces
 from boomstab_controller.core.supervision import SupervisionParams, rest_envelope
+from boomstab_lab.faultloop import FaultRun, fault_case_metrics, run_faulty_chain
+from boomstab_lab.rest_envelope import rest_traces
 from boomstab_sim.core.scenario import load_scenario
 
 # case -> (a reason the supervision must give, detection time bound in s; None: tolerated)
@@ -43,8 +43,8 @@ EXPECTED: dict[str, tuple[str, float] | None] = {
 
 # Cases that miss on the shipped configuration (measured; issue 14 stays open with them).
 # The four retract_start rows: the shipped fuzzy PD overshoots the 10 s retraction start more
-# than no control even without a fault (healthy paper run: 63.05 % against 58.30 %, ratio
-# 1.082); the false 'sensor_drift' fallback through the 5.2-10 s rest used to hide it by
+# than no control even without a fault (healthy paper run: 63.29 % against 58.30 %, ratio
+# 1.086); the false 'sensor_drift' fallback through the 5.2-10 s rest used to hide it by
 # leaving these runs on the conventional command until the end.
 _RETRACT_START = ("the shipped fuzzy PD's own 10 s retraction start (healthy: 63.29 % against "
                   "58.30 % without control, ratio 1.086); the fault returns to control before it")

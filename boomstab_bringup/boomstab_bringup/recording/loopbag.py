@@ -18,7 +18,7 @@ controller/state                    boomstab_msgs/msg/ControllerState   every fi
 ==================================  ==================================  =====================
 
 :func:`write_run_bag` writes the same layout from an in-process
-:class:`~boomstab_bringup.lab.closed_loop.RunRecord` (for tests and for bags without middleware).
+:class:`~boomstab_sim.core.run_record.RunRecord` (for tests and for bags without middleware).
 """
 
 from __future__ import annotations
@@ -33,7 +33,15 @@ import numpy.typing as npt
 
 from boomstab_bringup.recording.bag_writer import BagRecorder
 from boomstab_bringup.recording.bagread import read_bag
+from boomstab_middleware.timeutil import (
+    header_stamp_nanoseconds,
+    seconds_to_nanoseconds,
+    split_nanoseconds,
+)
 from boomstab_middleware.typestore import get_typestore
+from boomstab_sim.core.params import PlantParams
+from boomstab_sim.core.run_record import RunRecord
+from boomstab_sim.core.scenario import Scenario
 
 __all__ = ['LoopBag', 'read_loop_bag', 'run_record_from_bag', 'write_run_bag']
 
@@ -93,11 +101,6 @@ def _topic(namespace: str, relative: str) -> str:
     return f'{namespace.rstrip("/")}/{relative}'
 
 
-def _stamp(msg: Any, fallback: int) -> int:
-    stamp = msg.header.stamp if hasattr(msg, 'header') else None
-    return fallback if stamp is None else int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 def _numeric_fields(typestore: Any, msgtype: str) -> list[str]:
     _constants, fields = typestore.fielddefs[msgtype]
     return [name for name, (node_type, spec) in fields
@@ -133,7 +136,7 @@ def read_loop_bag(path: str | Path, *, namespace: str = '/boom',
         if targets is None and not table_name:
             continue
         msg = typestore.deserialize_cdr(raw, conn.msgtype)
-        stamp = _stamp(msg, t_ns)
+        stamp = header_stamp_nanoseconds(msg, t_ns)
         if targets is not None:
             for name, field_name in targets:
                 tables['signals'].setdefault(name, {})[stamp] = float(
@@ -155,17 +158,16 @@ def read_loop_bag(path: str | Path, *, namespace: str = '/boom',
                       for table, columns in tables.items()})
 
 
-def run_record_from_bag(loop: LoopBag, *, scenario: Any, plant_params: Any) -> Any:
-    """A :class:`~boomstab_bringup.lab.closed_loop.RunRecord` of a bag, for the plant's metrics."""
-    from boomstab_bringup.lab.closed_loop import RunRecord  # noqa: PLC0415 - imports the plant
-
+def run_record_from_bag(loop: LoopBag, *, scenario: Scenario,
+                        plant_params: PlantParams) -> RunRecord:
+    """A :class:`~boomstab_sim.core.run_record.RunRecord` of a bag, for the plant's metrics."""
     dt = float(np.median(np.diff(loop.t))) if loop.t.size > 1 else 1e-3
     return RunRecord(scenario=scenario, plant_params=scenario.plant_params(plant_params), dt=dt,
                      t=loop.t, signals=dict(loop.signals), estimator=dict(loop.estimator),
                      controller=dict(loop.controller))
 
 
-def write_run_bag(record: Any, path: str | Path, *, namespace: str = '/boom',
+def write_run_bag(record: RunRecord, path: str | Path, *, namespace: str = '/boom',
                   flush_period_s: float = 0.5) -> Path:
     """Write an in-process run (RunRecord) as the bringup would have recorded it."""
     typestore = get_typestore()
@@ -190,8 +192,9 @@ def write_run_bag(record: Any, path: str | Path, *, namespace: str = '/boom',
             bag.add_topic(topic, msgtype)
         source_valve = 1 if record.controller else 0  # ValveCommand.CONTROLLER / OPERATOR
         for k, t_s in enumerate(record.t):
-            t_ns = round(float(t_s) * 1e9)
-            stamp = time_type(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+            t_ns = seconds_to_nanoseconds(float(t_s))
+            sec, nanosec = split_nanoseconds(t_ns)
+            stamp = time_type(sec=sec, nanosec=nanosec)
             header = header_type(stamp=stamp, frame_id='')
             bag.write('/clock', t_ns, typestore.serialize_cdr(clock_type(clock=stamp),
                                                                'rosgraph_msgs/msg/Clock'))
