@@ -9,8 +9,6 @@
 
   <exec_depend>boomstab_middleware</exec_depend>
   <exec_depend>boomstab_msgs</exec_depend>
-  <!-- scenario_file (fault runs): the scenario and its faults, boomstab_sim.core -->
-  <exec_depend>boomstab_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'plant_node = boomstab_sim.plant_node:main',
+            'fault_injector_node = boomstab_sim.fault_injector_node:main',
         ],
     },
 )

@@ -21,26 +21,27 @@ One run:
    still queued and closes the bag (``OUT/bag``, rosbag2 MCAP);
 5. ``OUT/metrics.json`` is computed from the bag with the plant's metrics functions (the
    fields ``boomstab sim`` writes), and the bringup exits 0. A real-time run adds the
-   ``realtime`` block: the plant's deadline misses and command latencies (its ``deadlines:``
-   line, :mod:`boomstab_sim.core.deadlines`).
+   ``realtime`` block: the plant's deadline misses and command latencies (its ``deadlines``
+   event, :mod:`boomstab_sim.core.deadlines`).
 
 If a child dies first, the rest are stopped, the bag is finalised (closed by the recorder, or
 rebuilt with reindex if the recorder itself died) and the bringup exits 1 naming the child, its
 exit status and its last log lines. Ctrl-C and SIGTERM stop everything the same way (exit 130 /
-143). Logs: ``OUT/logs/<node>.log``.
+143). Logs: ``OUT/logs/<node>.log``. ``--composed`` (rclpy) runs the four nodes in one child
+process on one executor (:mod:`boomstab_middleware.compose`; log ``OUT/logs/composed.log``).
+
+The children tell the bringup how far they are and what they need through events on stdout
+(:mod:`boomstab_middleware.events`, read by :mod:`boomstab_bringup.children`: progress, kill
+requests, controller gaps, the real-time account); the bag at both ends of a run is
+:mod:`boomstab_bringup.bagfinish`'s, metrics.json :mod:`boomstab_bringup.bag_metrics`'.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
-import os
-import re
-import shutil
 import signal
 import sys
-import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -48,9 +49,20 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from boomstab_bringup.bag_metrics import NAMESPACE, write_bag_metrics
+from boomstab_bringup.bagfinish import finalise_bag, prepare_out
+from boomstab_bringup.children import (
+    COMPOSED,
+    PLANT,
+    RECORDER,
+    DeadlineBlock,
+    FaultKiller,
+    Progress,
+)
 from boomstab_bringup.standalone import standalone_main
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
 from boomstab_controller.core.params import CONTROLLER_MODES
+from boomstab_middleware.events import parse_event
 from boomstab_middleware.paramfile import ConfigError, shipped_config_path
 
 __all__ = [
@@ -65,21 +77,16 @@ __all__ = [
     'run_bringup',
 ]
 
-NAMESPACE = '/boom'
 BACKENDS = ('dds', 'rclpy')
-RECORDER = 'recorder_node'
-PLANT = 'plant_node'
-COMPOSED = 'composed'  # the one child of a composed run (its log: logs/composed.log)
+INJECTOR = 'fault_injector_node'  # only under a scenario with faults
 NODE_CLASSES = {
     RECORDER: 'boomstab_bringup.recorder_node:Recorder',
     'estimator_node': 'boomstab_estimator.estimator_node:EstimatorNode',
+    INJECTOR: 'boomstab_sim.fault_injector_node:FaultInjectorNode',
     'controller_node': 'boomstab_controller.controller_node:ControllerNode',
     PLANT: 'boomstab_sim.plant_node:PlantNode',  # last: it starts the loop once the others listen
 }
 NODE_MODULES = {name: factory.partition(':')[0] for name, factory in NODE_CLASSES.items()}
-_PROGRESS = re.compile(r'progress t=(?P<t>[-0-9.e]+|none) messages=(?P<n>\d+)')
-_KILL = re.compile(r'^fault: kill (?P<node>\w+) before step (?P<step>\d+)$')
-_GAP = re.compile(r'^fault: gap (?P<s>[0-9.]+) s (?P<steps>\d+) steps$')
 _SIGNAL_STATUS: dict[int, int] = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signum
 
 
@@ -173,9 +180,22 @@ def _scenario_path(options: BringupOptions) -> Path:
     return Path(paper_scenario_path())
 
 
+def _has_faults(options: BringupOptions) -> bool:
+    from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
+
+    return bool(load_scenario(_scenario_path(options)).faults)
+
+
 def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
-    """The four children: argument lists, parameter files and environment."""
+    """The children (the four nodes, and the fault injector under a faulty scenario).
+
+    Faults are injected on the way into the node under test, never by it: the plant's sensor
+    side injects the transducer faults, and under a scenario with faults
+    ``boomstab_sim.fault_injector_node`` sits between the estimator and the controller (whose
+    ``estimate`` input is remapped to ``estimate/injected``).
+    """
     lockstep = 'false' if options.realtime else 'true'
+    inject = _has_faults(options)
     bringup_file = str(config_path('bringup.yaml'))
     # Each node reads its own shipped parameter file as its defaults (plant_node.yaml,
     # estimator_node.yaml, controller_node.yaml); the recorder's and the bringup's own come
@@ -184,19 +204,21 @@ def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
     overrides = {
         RECORDER: [f'bag_path:={bag}'],
         'estimator_node': [f'lockstep:={lockstep}'],
-        # Quoted: YAML reads a bare 'off' as false (rcl too). The scenario: its middleware
-        # faults act on the controller's estimate input.
-        'controller_node': [f'mode:="{options.controller}"', f'lockstep:={lockstep}',
-                            f'scenario_file:={_scenario_path(options)}'],
+        # Quoted: YAML reads a bare 'off' as false (rcl too).
+        'controller_node': [f'mode:="{options.controller}"', f'lockstep:={lockstep}'],
+        INJECTOR: [f'scenario_file:={_scenario_path(options)}'],
         PLANT: [f'scenario_file:={_scenario_path(options)}', f'lockstep:={lockstep}'],
     }
+    remaps = {'controller_node': ['-r', 'estimate:=estimate/injected']} if inject else {}
     env = {'BOOMSTAB_MIDDLEWARE': options.backend, 'PYTHONUNBUFFERED': '1'}
     if options.domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(options.domain_id)
     specs = []
     composed = []
     for name, module in NODE_MODULES.items():
-        ros_args = ['--ros-args', '-r', f'__ns:={NAMESPACE}']
+        if name == INJECTOR and not inject:
+            continue
+        ros_args = ['--ros-args', '-r', f'__ns:={NAMESPACE}', *remaps.get(name, ())]
         for params_file in (*own_files.get(name, ()), bringup_file,
                             *map(str, options.params_files.get(name, ()))):
             ros_args += ['--params-file', params_file]
@@ -211,206 +233,12 @@ def node_specs(options: BringupOptions, *, bag: Path) -> list[ChildSpec]:
     return specs
 
 
-class _Progress:
-    """The recorder's progress lines, and the terminal display of them."""
-
-    def __init__(self, duration_s: float, *, show: bool) -> None:
-        self.duration_s = duration_s
-        self.show = show
-        self.t_s: float | None = None
-        self.messages = 0
-        self.ready = False
-        self.started = time.monotonic()
-        self._lock = threading.Lock()
-        self._last_print = 0.0
-        self._tty = sys.stderr.isatty()
-
-    def on_line(self, name: str, line: str) -> None:
-        if name not in (RECORDER, COMPOSED):
-            return
-        if line.startswith('recorder ready'):
-            self.ready = True
-            return
-        match = _PROGRESS.search(line)
-        if match is None:
-            return
-        with self._lock:
-            if match['t'] != 'none':
-                self.t_s = max(0.0, float(match['t']))
-            self.messages = int(match['n'])
-        self.display()
-
-    def display(self, *, final: bool = False) -> None:
-        if not self.show:
-            return
-        now = time.monotonic()
-        if not final and now - self._last_print < (0.2 if self._tty else 5.0):
-            return
-        self._last_print = now
-        wall = now - self.started
-        if self.t_s is None:
-            text = f'waiting for matches ... {wall:5.1f} s'
-        else:
-            share = 100.0 * self.t_s / self.duration_s if self.duration_s > 0 else 100.0
-            text = (f'sim {self.t_s:7.3f} / {self.duration_s:.3f} s ({share:5.1f} %)  '
-                    f'{self.messages} messages recorded  wall {wall:5.1f} s')
-        end = '\n' if final or not self._tty else ''
-        print(f'\r{text}\033[K' if self._tty else text, end=end, file=sys.stderr, flush=True)
-
-
-class _FaultKiller:
-    """Scheduled ``kill`` faults: plant_node asks (a line on its output), this kills and confirms.
-
-    The plant prints ``fault: kill <node> before step <k>`` and waits; the named node is sent
-    SIGKILL, reaped, and the plant is sent SIGUSR1 to publish step k. The kill thus lands
-    between two steps, the same step in every run.
-    """
-
-    def __init__(self) -> None:
-        self.supervisor: Supervisor | None = None
-        self.killed: list[tuple[str, int]] = []
-        self.gaps: list[tuple[float, int]] = []  # (wall s, steps at closed centre)
-
-    def on_line(self, name: str, line: str) -> None:
-        if name not in (PLANT, COMPOSED) or self.supervisor is None:
-            return
-        gap = _GAP.match(line.strip())
-        if gap is not None:
-            self.gaps.append((float(gap['s']), int(gap['steps'])))
-            return
-        match = _KILL.match(line.strip())
-        if match is None:
-            return
-        victim, step = match['node'], int(match['step'])
-        threading.Thread(target=self._kill, args=(victim, step), daemon=True).start()
-
-    def _kill(self, victim: str, step: int) -> None:
-        supervisor = self.supervisor
-        if supervisor is None:
-            return
-        self.killed.append((victim, step))
-        supervisor.kill_child(victim)
-        if victim == PLANT:
-            return
-        pid = supervisor.pids.get(PLANT)
-        if pid is not None and supervisor.exited(PLANT) is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGUSR1)
-
-
-class _DeadlineLine:
-    """The plant's ``deadlines:`` line at the end of a real-time run (its summary)."""
-
-    def __init__(self) -> None:
-        self.summary: Any = None  # boomstab_sim.core.deadlines.DeadlineSummary
-        self.error = ''
-
-    def on_line(self, name: str, line: str) -> None:
-        if name not in (PLANT, COMPOSED) or not line.startswith('deadlines:'):
-            return
-        from boomstab_sim.core.deadlines import parse_summary_line  # noqa: PLC0415
-
-        try:
-            self.summary = parse_summary_line(line)
-        except ValueError as exc:
-            self.error = str(exc)
-
-    def block(self, backend: str) -> dict[str, Any]:
-        """metrics.json's ``realtime`` block (the plant's figures, wall time per plant time)."""
-        summary = self.summary
-        if summary is None:
-            return {'backend': backend, 'error': self.error or 'plant_node printed no '
-                    'deadlines: line'}
-        plant_s = summary.periods * summary.period_s
-        return {'backend': backend, **summary.as_dict(), 'plant_s': plant_s,
-                'wall_per_plant': (plant_s + summary.slip_s) / plant_s if plant_s else None}
-
-
 class _StopRequestedError(Exception):
     """Raised from the signal handler: Ctrl-C or SIGTERM."""
 
     def __init__(self, signum: int) -> None:
         super().__init__(signal.Signals(signum).name)
         self.signum = signum
-
-
-def _prepare_out(out: Path) -> Path:
-    out.mkdir(parents=True, exist_ok=True)
-    bag = out / 'bag'
-    if bag.exists():
-        strangers = [p.name for p in bag.iterdir()
-                     if p.suffix not in ('.mcap', '.yaml', '.damaged') and p.name != '.reindex']
-        if strangers:
-            raise FileExistsError(f'{bag}: exists and holds files that are not a bag '
-                                  f'({strangers[0]}); not overwriting it')
-        shutil.rmtree(bag)
-    for stale in ('metrics.json',):
-        (out / stale).unlink(missing_ok=True)
-    return bag
-
-
-def _finalise_bag(bag: Path, supervisor: Supervisor, log: list[str]) -> dict[str, int]:
-    """Make sure the bag is complete: closed by the recorder, or reindexed if it was killed."""
-    from boomstab_bringup.recording import BagRecoveryError, reindex_bag  # noqa: PLC0415
-
-    if (bag / 'metadata.yaml').is_file():
-        return {}
-    if not bag.is_dir():
-        log.append(f'no bag was written ({bag} does not exist)')
-        return {}
-    recorder = supervisor.exited(RECORDER) or supervisor.exited(COMPOSED)
-    how = 'killed' if recorder is None or recorder.returncode != 0 else 'stopped'
-    try:
-        counts = reindex_bag(bag)
-    except BagRecoveryError as exc:
-        log.append(f'the recorder was {how} before it closed the bag, and reindex failed: {exc}')
-        return {}
-    log.append(f'the recorder was {how} before it closed the bag: reindexed {bag} '
-               f'({sum(counts.values())} messages recovered)')
-    return counts
-
-
-def _recorded_counts(tail: Sequence[str]) -> dict[str, int]:
-    counts = {}
-    for line in tail:
-        if line.startswith('count '):
-            _, topic, number = line.split()
-            counts[topic] = int(number)
-    return counts
-
-
-def write_bag_metrics(bag: Path, out: Path, *, scenario_path: Path, controller: str,
-                      extra: dict[str, Any] | None = None,
-                      realtime: dict[str, Any] | None = None) -> tuple[Path, dict[str, Any]]:
-    """``out/metrics.json`` from a recorded bag, with the plant's metrics functions.
-
-    The same fields ``boomstab sim`` writes (:func:`~boomstab_lab.closed_loop.
-    summary_metrics`), plus ``estimator`` (the live estimate against truth, the estimator's
-    accuracy function), ``bringup`` (``extra``: how the run went) and, for a real-time run,
-    the blocks of ``realtime`` (``{'realtime': {...}}``: deadline misses, command latencies).
-    """
-    from boomstab_bringup.recording.loopbag import (  # noqa: PLC0415
-        read_loop_bag,
-        run_record_from_bag,
-    )
-    from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415
-    from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415
-    from boomstab_sim.core.run_record import summary_metrics, write_metrics  # noqa: PLC0415
-    from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
-
-    loop = read_loop_bag(bag, namespace=NAMESPACE)
-    scenario = load_scenario(scenario_path)
-    record = run_record_from_bag(loop, scenario=scenario, plant_params=load_plant_params())
-    metrics = summary_metrics(record, controller=controller)
-    if 'estimator' not in metrics:
-        with contextlib.suppress(ValueError):  # NaN where a topic missed a step
-            block = accuracy_from_run(record)
-            if block:
-                metrics['estimator'] = block
-    metrics['bringup'] = {'bag': str(bag), 'samples': int(loop.t.size), **(extra or {})}
-    metrics.update(realtime or {})
-    path = write_metrics(out / 'metrics.json', metrics)
-    return path, metrics
 
 
 def run_bringup(options: BringupOptions) -> BringupResult:
@@ -423,21 +251,27 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     if options.composed and any(fault.kind == 'kill' for fault in scenario.faults):
         raise ValueError(f'{scenario_path}: a kill fault needs the nodes as separate processes '
                          '(not composed)')
-    bag = _prepare_out(out)
+    bag = prepare_out(out)
     result = BringupResult(status=0, bag=bag)
-    progress = _Progress(scenario.duration_s, show=options.progress)
-    killer = _FaultKiller()
-    deadlines = _DeadlineLine()
+    progress = Progress(scenario.duration_s, show=options.progress)
+    killer = FaultKiller()
+    deadlines = DeadlineBlock()
+    notes: list[str] = []
 
     def on_line(name: str, line: str) -> None:
-        progress.on_line(name, line)
-        killer.on_line(name, line)
-        deadlines.on_line(name, line)
+        try:
+            event = parse_event(line)
+        except ValueError as exc:
+            notes.append(f'{name}: {exc}')
+            return
+        if event is not None:
+            for watcher in (progress, killer, deadlines):
+                watcher.on_event(name, event)
 
-    supervisor = Supervisor(node_specs(options, bag=bag), log_dir=out / 'logs',
+    specs = node_specs(options, bag=bag)
+    supervisor = Supervisor(specs, log_dir=out / 'logs',
                             on_line=on_line, stop_timeout_s=10.0)
     killer.supervisor = supervisor
-    notes: list[str] = []
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
         raise _StopRequestedError(signum)
@@ -447,7 +281,8 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     try:
         try:
             supervisor.start()
-            result.failure = _watch(supervisor, progress, options, killer=killer)
+            result.failure = _watch(supervisor, progress, options, killer=killer,
+                                    names=[spec.name for spec in specs])
         except _StopRequestedError as stop:
             result.status = _SIGNAL_STATUS.get(stop.signum, 1)
             result.message = f'stopped by {stop}'
@@ -463,15 +298,12 @@ def run_bringup(options: BringupOptions) -> BringupResult:
         if options.composed:
             supervisor.stop_children([COMPOSED])
         else:
-            supervisor.stop_children(['estimator_node', 'controller_node', PLANT])
+            supervisor.stop_children(['estimator_node', INJECTOR, 'controller_node', PLANT])
             supervisor.stop_children([RECORDER])
         supervisor.stop()
         progress.display(final=True)
-        with contextlib.suppress(KeyError):
-            result.recorded = _recorded_counts(supervisor.tail(
-                COMPOSED if options.composed else RECORDER))
-        recovered = _finalise_bag(bag, supervisor, notes)
-        result.recorded = result.recorded or recovered
+        recovered = finalise_bag(bag, supervisor, notes)
+        result.recorded = progress.counts or recovered
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
@@ -504,8 +336,8 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     return result
 
 
-def _watch(supervisor: Supervisor, progress: _Progress, options: BringupOptions, *,
-           killer: _FaultKiller | None = None) -> ChildExit | None:
+def _watch(supervisor: Supervisor, progress: Progress, options: BringupOptions, *,
+           names: Sequence[str], killer: FaultKiller | None = None) -> ChildExit | None:
     """Wait for the plant to finish (None) or another child to die (that child's exit).
 
     An estimator killed by a scheduled fault does not stop the run (the controller falls back
@@ -515,7 +347,7 @@ def _watch(supervisor: Supervisor, progress: _Progress, options: BringupOptions,
     deadline = time.monotonic() + options.startup_timeout_s
     planned = {'estimator_node'}
     while True:
-        for name in (COMPOSED,) if options.composed else NODE_MODULES:
+        for name in names:
             ended = supervisor.exited(name)
             if ended is None:
                 continue

@@ -30,9 +30,11 @@ A node on the middleware seam like the others, in its own process::
   A step topic that has had nothing for ``silent_after_s`` of wall time while other step
   topics moved on (a killed node, an injected sensor dropout) is left out of that minimum
   until it publishes again, so a fault does not stall the loop for ``recorder_timeout_s``.
-- On stdout (for the bringup): ``recorder ready``, ``progress t=<s> messages=<n>`` lines every
+- On stdout: ``recorder ready``, ``progress t=<s> messages=<n>`` lines every
   ``report_period_s`` of wall time while recording advances, and at the end
-  ``recorded <n> messages`` with one ``count <topic> <n>`` line per topic.
+  ``recorded <n> messages`` with one ``count <topic> <n>`` line per topic; beside each, the
+  event the bringup reads (``recorder_ready``, ``recorder_progress``, ``recorded``:
+  :mod:`boomstab_middleware.events`).
 - SIGINT/SIGTERM: take whatever is still queued, close the bag, exit 0.
 """
 
@@ -56,6 +58,7 @@ from boomstab_middleware import (
     run_node,
     stamp_to_nanoseconds,
 )
+from boomstab_middleware.events import emit_event
 from boomstab_middleware.parameters import ParameterError
 from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, split_nanoseconds
 from boomstab_middleware.typestore import get_typestore
@@ -244,6 +247,7 @@ class Recorder:
                                                         _PROGRESS_QOS)
         self._ready = True
         print('recorder ready', flush=True)
+        emit_event('recorder_ready')
         self._publish_progress(READY_STAMP_NS)
         return True
 
@@ -278,6 +282,8 @@ class Recorder:
             self._reported = state
             t = 'none' if self.progress_ns is None else f'{self.progress_ns * 1e-9:.6f}'
             print(f'progress t={t} messages={self._received}', flush=True)
+            emit_event('recorder_progress', messages=self._received, t_s=None if (
+                self.progress_ns is None) else self.progress_ns / NANOSECONDS_PER_SECOND)
         now = time.monotonic()
         if now - self._last_flush >= self._flush_period_s:
             self._last_flush = now
@@ -321,9 +327,12 @@ class Recorder:
             self._log.debug(f'no final progress message: {exc}')
             print(f'progress t={(self.progress_ns or 0) * 1e-9:.6f} '
                   f'messages={self._received}', flush=True)
+            emit_event('recorder_progress', messages=self._received,
+                       t_s=(self.progress_ns or 0) / NANOSECONDS_PER_SECOND)
         print(f'recorded {sum(counts.values())} messages', flush=True)
         for topic in sorted(self.bag.topics):
             print(f'count {topic} {counts.get(topic, 0)}', flush=True)
+        emit_event('recorded', counts={topic: counts.get(topic, 0) for topic in self.bag.topics})
 
     def _drain(self) -> None:
         """Take what arrived before shutdown, until a round of callbacks brings nothing.

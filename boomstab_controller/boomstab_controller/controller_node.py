@@ -25,10 +25,13 @@ work-port pressures and passes each step's readings, the estimate's age and its 
 count to :class:`~boomstab_controller.core.supervision.SupervisedController`, which falls back
 to the conventional command at the step the inputs become unusable (WARN on ``/diagnostics``
 for a missing or stale estimate, ERROR for a failed sensor test) and blends control back in.
-With ``scenario_file`` set, that scenario's middleware faults on ``estimate``
-(:mod:`boomstab_sim.core.faults`) are applied to the estimates as they arrive, by their stamps,
-and its dropouts and its kill of ``estimator_node`` tell the node which steps no estimate will
-come for, so a faulty lockstep run is as deterministic as a healthy one.
+Faults are injected on the way in, never by this node: under a faulty scenario the bringup
+puts ``boomstab_sim.fault_injector_node`` between the estimator and this node's ``estimate``
+input. A lockstep input that will not come for a step (an estimate the fault withholds, a
+reading a dropout silences, the estimates of a killed estimator) arrives as a marker on
+``estimate``: an Estimate stamped t_k whose ``header.frame_id`` is ``absent:`` and the input
+names; the step is then answered once the rest of its inputs are in, so a faulty lockstep run
+is as deterministic as a healthy one.
 
 No maths here: the core (:class:`boomstab_controller.core.Controller`) does it all.
 """
@@ -63,6 +66,7 @@ from boomstab_middleware.nodekit import (
     Periodic,
     StagedServer,
     StampJoin,
+    absent_inputs,
     declare_node_parameters,
     diagnostic_array,
     diagnostics_publisher,
@@ -89,7 +93,6 @@ class ControllerNodeOptions:
     valve_command_subscribers: int = 2  # plant_node + estimator_node must match before start
     diagnostics_period_s: float = 1.0  # s of message time between /diagnostics messages
     control_period_s: float = 1e-3  # s, the plant's control period (supervision's time base)
-    scenario_file: str = ''  # scenario whose middleware faults act on estimate ('' = none)
     resume_after_s: float = 0.05  # s of good inputs before control returns (reasoning)
     resume_blend_s: float = 0.02  # s, linear blend of the correction on the return (reasoning)
     pressure_qos: str = 'reliable'  # 'reliable' (lockstep) or 'sensor_data' (best effort)
@@ -121,8 +124,6 @@ _OPTION_DESCRIPTIONS = {
     'diagnostics_period_s': '[s] message time between /diagnostics messages',
     'control_period_s': "[s] the plant's control period: the supervision's step (max input "
                         'age, resume and blend times)',
-    'scenario_file': 'scenario YAML whose middleware faults (delay, drop, reorder on estimate) '
-                     'are injected on arrival; empty: none',
     'resume_after_s': '[s] inputs usable this long before control returns after a fallback',
     'resume_blend_s': '[s] the correction is blended in linearly over this time on the return',
     'pressure_qos': "QoS of the work-port pressure subscriptions: 'reliable' (ROS default, "
@@ -170,26 +171,11 @@ class ControllerNode:
                 period, self.params.stale_timeout_s),
             resume_after_s=self.options.resume_after_s,
             resume_blend_s=self.options.resume_blend_s))
-        self.message_faults: Any = None
-        self._dropouts: Any = None  # the scenario's DropoutSchedule (dropouts, estimator kill)
-        if self.options.scenario_file:
-            from boomstab_sim.core.faults import (  # noqa: PLC0415 (fault runs only)
-                DropoutSchedule,
-                MessageFaults,
-            )
-            from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
-
-            scenario_faults = load_scenario(self.options.scenario_file).faults
-            faults = MessageFaults(scenario_faults, self.options.control_period_s,
-                                   topic='estimate')
-            self.message_faults = faults if faults.active else None
-            self._dropouts = DropoutSchedule(scenario_faults, self.options.control_period_s)
-        self._dt_ns = round(self.options.control_period_s * _NS_PER_S)
         self._input_rejected: int | None = None  # rejected_samples of the newest estimate
         self._pressures: tuple[float | None, float | None] | None = None
         self._newest_pressures: dict[str, tuple[int, float]] = {}
         self.counters = {'commands': 0, 'estimate_timeouts': 0, 'unanswered_steps': 0,
-                         'late_inputs': 0, 'repeated_answers': 0}
+                         'late_inputs': 0, 'repeated_answers': 0, 'absent_markers': 0}
         self.pub_valve = node.create_publisher(
             message_type('boomstab_msgs/msg/ValveCommand'), 'valve/command', DEFAULT_QOS)
         self.pub_state = node.create_publisher(
@@ -224,20 +210,18 @@ class ControllerNode:
                     publisher.publish(answer)
                 self.counters['repeated_answers'] += 1
                 return
-            arriving = [(stamp_ns, msg)]
-            if self.message_faults is not None:
-                arriving = [(sent * self._dt_ns, m) for sent, m in
-                            self.message_faults.deliver(stamp_ns // self._dt_ns, msg)]
-                if all(sent != stamp_ns for sent, _ in arriving):
-                    self._add('estimate', stamp_ns, None)  # withheld: answer the step now
-            for sent_ns, item in arriving:
-                late = self.inputs.late
-                if sent_ns == stamp_ns:
-                    self._add('estimate', sent_ns, item)
-                if (sent_ns != stamp_ns or self.inputs.late > late) and (
-                        self._input is None or stamp_to_seconds(item.header.stamp)
-                        > self._input.t):
-                    self._use_estimate(item)  # late, but the newest
+            absent = absent_inputs(str(msg.header.frame_id))
+            if absent is not None:  # inputs of this step that will not come (nodekit's marker)
+                self.counters['absent_markers'] += 1
+                for name in absent:
+                    if name in self.inputs.names:
+                        self._add(name, stamp_ns, None)
+                return
+            late = self.inputs.late
+            self._add('estimate', stamp_ns, msg)
+            if self.inputs.late > late and (
+                    self._input is None or stamp_to_seconds(msg.header.stamp) > self._input.t):
+                self._use_estimate(msg)  # late, but the newest
         else:
             self._use_estimate(msg)
             stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
@@ -266,12 +250,6 @@ class ControllerNode:
         self._newest_operator = (stamp_ns, float(msg.command))
         if self.options.lockstep:
             self._add('operator', stamp_ns, msg)
-            # An injected dropout (no reading, hence no estimate) or the estimator killed by the
-            # scenario: those inputs will not come for this step.
-            silenced = () if self._dropouts is None else self._dropouts.silenced(
-                stamp_ns // self._dt_ns)
-            for name in silenced:
-                self._add(name, stamp_ns, None)
         elif time.monotonic() - self._estimate_seen > self.options.estimate_timeout_s:
             self.counters['estimate_timeouts'] += 1
             self._answer(stamp_ns, float(msg.command))
@@ -358,8 +336,6 @@ class ControllerNode:
                     **{f'unusable_{name}': count
                        for name, count in supervision.by_reason.items()},
                     'max_resume_step': repr(supervision.max_resume_step),
-                    'dropped_estimates': getattr(self.message_faults, 'dropped', 0),
-                    'delayed_estimates': getattr(self.message_faults, 'delayed', 0),
                     **self.counters}))
 
     # -- run ---------------------------------------------------------------------------

@@ -42,9 +42,12 @@ from boomstab_middleware.qos import DEFAULT_QOS
 from boomstab_middleware.timeutil import split_nanoseconds
 
 __all__ = [
+    'ABSENT_PREFIX',
     'Periodic',
     'StagedServer',
     'StampJoin',
+    'absent_inputs',
+    'absent_marker_frame',
     'declare_dataclass',
     'declare_node_parameters',
     'diagnostic_array',
@@ -202,6 +205,23 @@ def diagnostics_publisher(node: Any) -> Any:
     """The node's ``/diagnostics`` publisher (DiagnosticArray, ROS default QoS)."""
     return node.create_publisher(message_type('diagnostic_msgs/msg/DiagnosticArray'),
                                  '/diagnostics', DEFAULT_QOS)
+
+
+ABSENT_PREFIX = 'absent:'
+"""``header.frame_id`` of a lockstep marker: ``absent:<input>[,<input>...]`` at stamp t_k says
+those inputs of step k will not come (a fault injector sends it on the way into a node)."""
+
+
+def absent_marker_frame(names: Iterable[str]) -> str:
+    """The ``header.frame_id`` of a marker for ``names``."""
+    return ABSENT_PREFIX + ','.join(sorted(names))
+
+
+def absent_inputs(frame_id: str) -> list[str] | None:
+    """The inputs a marker names, or None for a message that is no marker."""
+    if not frame_id.startswith(ABSENT_PREFIX):
+        return None
+    return [name for name in frame_id[len(ABSENT_PREFIX):].split(',') if name]
 
 
 def set_stamp_ns(stamp: Any, nanoseconds: int) -> None:

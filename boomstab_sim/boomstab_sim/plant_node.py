@@ -9,7 +9,8 @@ and, for evaluation only, ``truth/chamber/piston/pressure``, ``truth/chamber/rod
 Lockstep (``lockstep: true``, the default): the plant integrates [t_k, t_k+1] only once the
 valve command stamped t_k has arrived, or after ``step_timeout_s`` (wall clock) with the valve
 at closed centre (the counterbalance valves hold the load; counted, ERROR on ``/diagnostics``)
-until the controller answers again; the gap is logged (``fault: gap <s> s <n> steps``).
+until the controller answers again; the gap is logged (``fault: gap <s> s <n> steps``, and a
+``controller_gap`` event, :mod:`boomstab_middleware.events`).
 Before step 0 it waits until its publishers have matched their subscribers (samples written
 before a match are lost).
 After the last step it exits 0. With ``recorder_window_steps`` > 0 it also stays at most that
@@ -21,11 +22,13 @@ counts deadline misses (the valve command stamped t_k not received by the end of
 its wall-clock schedule) and command latencies (receipt minus the wall time step k's pressures
 were published; :mod:`boomstab_sim.core.deadlines`), publishes them on ``/diagnostics``
 (``deadline_*``, ``command_latency_*_s``) and, after waiting out the last period, prints them
-as one ``deadlines: ...`` line on stderr (the bringup puts them into metrics.json).
+as one ``deadlines: ...`` line on stderr and a ``deadlines`` event on stdout (the bringup puts
+them into metrics.json).
 
 Faults and authority: the scenario's sensor faults (:mod:`boomstab_sim.core.faults`) act on the
 published work-port readings at exact steps; before a step with a scheduled ``kill`` the plant
-prints ``fault: kill <node> before step <k>`` and waits for the bringup's SIGUSR1. Only the
+prints ``fault: kill <node> before step <k>`` (and a ``kill_request`` event) and waits for the
+bringup's SIGUSR1. Only the
 valve/command writer matched at start (the controller) drives the valve: a second matched
 writer, or a sample from another writer, is an ERROR on ``/diagnostics``, the valve is held at
 closed centre for the rest of the run and the node exits 3 at the end.
@@ -45,6 +48,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from boomstab_middleware import DEFAULT_QOS, message_type, run_node, stamp_to_nanoseconds
+from boomstab_middleware.events import emit_event
 from boomstab_middleware.nodekit import (
     Periodic,
     declare_node_parameters,
@@ -236,6 +240,7 @@ class PlantNode:
                              'closed centre)')
             print(f'fault: gap {gap_s:.6f} s {self._lost_steps} steps', file=sys.stderr,
                   flush=True)
+            emit_event('controller_gap', gap_s=gap_s, closed_centre_steps=self._lost_steps)
 
     # -- valve authority ---------------------------------------------------------------
     def _matched_writers(self) -> list[int] | None:
@@ -275,6 +280,7 @@ class PlantNode:
         try:
             for victim in victims:
                 print(f'fault: kill {victim} before step {k}', file=sys.stderr, flush=True)
+                emit_event('kill_request', node=victim, before_step=k)
             deadline = time.monotonic() + self.options.match_timeout_s
             while not self._kill_done and self.node.ok() and time.monotonic() < deadline:
                 self.node.spin_once(0.01)
@@ -508,8 +514,9 @@ class PlantNode:
             while self.node.ok() and (remaining := due - time.monotonic()) > 0:
                 self.node.spin_once(remaining)  # the last period's command
         finally:
-            print(format_summary_line(self.deadlines.summary(now_s=time.monotonic())),
-                  file=sys.stderr, flush=True)
+            summary = self.deadlines.summary(now_s=time.monotonic())
+            print(format_summary_line(summary), file=sys.stderr, flush=True)
+            emit_event('deadlines', **summary.as_dict())
 
     def _warm_up(self) -> None:
         """Real time: one step of a throwaway plant before the node creates its publishers.

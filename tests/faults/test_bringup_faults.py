@@ -96,10 +96,15 @@ def test_sensor_dropout_under_the_bringup_completes(tmp_path: Path) -> None:
 
 
 def test_the_plants_gap_report_is_collected() -> None:
-    from boomstab_bringup.bringup import _FaultKiller  # noqa: PLC0415
+    from boomstab_bringup.children import FaultKiller  # noqa: PLC0415
+    from boomstab_middleware.events import parse_event  # noqa: PLC0415
 
-    killer = _FaultKiller()
+    killer = FaultKiller()
     killer.supervisor = object()  # type: ignore[assignment]  # only checked for None
-    killer.on_line('plant_node', 'fault: gap 3.019000 s 6 steps')
-    killer.on_line('controller_node', 'fault: gap 1.0 s 2 steps')  # not the plant's: ignored
+    line = 'boomstab-event: {"event": "controller_gap", "gap_s": 3.019, "closed_centre_steps": 6}'
+    event = parse_event(line)
+    assert event is not None
+    killer.on_event('plant_node', event)
+    killer.on_event('controller_node', event)  # not the plant's: ignored
     assert killer.gaps == [(3.019, 6)]
+    assert parse_event('fault: gap 3.019000 s 6 steps') is None  # a log line, not an event

@@ -20,7 +20,10 @@ OBSERVER = HERE / 'node_observer.py'
 BIN = Path(sys.executable).parent
 MODULES = {'plant_node': 'boomstab_sim.plant_node',
            'estimator_node': 'boomstab_estimator.estimator_node',
-           'controller_node': 'boomstab_controller.controller_node'}
+           'controller_node': 'boomstab_controller.controller_node',
+           'fault_injector_node': 'boomstab_sim.fault_injector_node'}
+# The controller's estimate input behind the fault injector (as the bringup wires it).
+INJECTED = ('-r', 'estimate:=estimate/injected')
 NAMESPACE = ['-r', '__ns:=/boom']
 
 

@@ -6,9 +6,11 @@ One run (module fixture) of a 0.3 s scenario (extend 20-120 ms, retract 200-295 
 180-199), the estimator killed before step 240 and the controller before step 290 (both while
 the boom retracts, which it does from 200 to 295 ms). The test plays the bringup's part in the kill
 handshake: plant_node prints ``fault: kill <node> before step <k>`` and waits; the test kills
-the node and sends the plant SIGUSR1. The controller reads the same scenario, so it knows the
-estimator is gone from step 240 and answers those steps at once (no wall-clock timeout decides;
-its estimate_timeout_s keeps the node's default).
+the node and sends the plant SIGUSR1. The faults on the controller's inputs are injected on their
+way in, as the bringup wires it: fault_injector_node (the same scenario) sits between estimator
+and controller and marks the inputs that will not come, so the controller knows the estimator
+is gone from step 240 and answers those steps at once (no wall-clock timeout decides; its
+estimate_timeout_s keeps the node's default).
 
 Fixed expectations, no timing allowances: every valve command equals the in-process faulty
 chain (:mod:`boomstab_lab.faultloop`, the same cores and faults) exactly; the controller
@@ -29,6 +31,7 @@ from typing import Any
 import pytest
 import yaml
 from nodes_support import (  # type: ignore[import-not-found]
+    INJECTED,
     NodeLauncher,
     NodeProcess,
     read_diagnostics,
@@ -100,8 +103,8 @@ def fault_run(module_launcher: NodeLauncher) -> FaultNodesRun:
     out = launcher.workdir / 'observed.jsonl'
     launcher.observer(out, '--recorder', '--track', 'plant')
     estimator = launcher.node('estimator_node', *DIAGNOSTICS)
-    controller = launcher.node('controller_node', *DIAGNOSTICS, '-p',
-                               f'scenario_file:={scenario}')
+    launcher.node('fault_injector_node', '-p', f'scenario_file:={scenario}', *DIAGNOSTICS)
+    controller = launcher.node('controller_node', *DIAGNOSTICS, *INJECTED)
     plant = launcher.node('plant_node', '-p', f'scenario_file:={scenario}', '-p',
                           'recorder_window_steps:=100000', '-p', 'step_timeout_s:=0.6',
                           *DIAGNOSTICS)
@@ -114,7 +117,8 @@ def fault_run(module_launcher: NodeLauncher) -> FaultNodesRun:
     return FaultNodesRun(observed=read_observations(out), plant_status=status,
                          plant_stderr=plant.stderr(), chain=chain,
                          diagnostics={name: read_diagnostics(out, name) for name in (
-                             'plant_node', 'estimator_node', 'controller_node')})
+                             'plant_node', 'estimator_node', 'controller_node',
+                             'fault_injector_node')})
 
 
 def _stamps(k0: int, k1: int) -> list[int]:
@@ -169,9 +173,10 @@ def test_reasons_reach_diagnostics(fault_run: FaultNodesRun) -> None:
         assert max(int(row.get(f'unusable_{reason}', 0)) for row in rows) == (
             chain.reasons.count(reason))
     assert any(row['reason'] == 'stale' for row in rows)
-    last = rows[-1]
-    assert int(last['delayed_estimates']) == 10
-    assert int(last['dropped_estimates']) >= 1
+    injected = fault_run.diagnostics['fault_injector_node'][-1]
+    assert int(injected['delayed_estimates']) == 10
+    assert int(injected['dropped_estimates']) >= 1
+    assert int(rows[-1]['absent_markers']) >= 10  # the controller was told, not timed out
 
 
 def test_dead_controller_closes_the_valve(fault_run: FaultNodesRun) -> None:
@@ -213,9 +218,10 @@ def test_sensor_faults_give_the_in_process_numbers(launcher: NodeLauncher) -> No
     launcher.observer(out, '--recorder', '--track', 'plant')
     launcher.node('estimator_node')
     # The node's default estimate timeout (0.5 s): no step of these faults waits for it (the
-    # scenario tells the node which readings and estimates are withheld), so it only guards a
-    # healthy step's late estimate, which a 0.1 s timeout turned into a fallback under load.
-    launcher.node('controller_node', '-p', f'scenario_file:={scenario}')
+    # injector marks which readings and estimates are withheld), so it only guards a healthy
+    # step's late estimate, which a 0.1 s timeout turned into a fallback under load.
+    launcher.node('fault_injector_node', '-p', f'scenario_file:={scenario}')
+    launcher.node('controller_node', *INJECTED)
     plant = launcher.node('plant_node', '-p', f'scenario_file:={scenario}', '-p',
                           'recorder_window_steps:=100000', '-p', 'step_timeout_s:=0.6')
     assert plant.wait(timeout=120) == 0, plant.stderr()

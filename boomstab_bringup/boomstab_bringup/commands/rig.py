@@ -20,14 +20,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from boomstab_bringup.bringup import (
-    BACKENDS,
-    COMPOSED,
-    NAMESPACE,
-    NODE_CLASSES,
-    NODE_MODULES,
-    config_path,
-)
+from boomstab_bringup.bringup import BACKENDS, NAMESPACE, NODE_CLASSES, NODE_MODULES, config_path
+from boomstab_bringup.children import COMPOSED
 from boomstab_bringup.supervisor import ChildSpec, Supervisor
 
 NAME = 'rig'
