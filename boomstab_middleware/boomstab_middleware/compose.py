@@ -27,9 +27,10 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
-from boomstab_middleware.backend import REPORT_CPU_ENV, backend_name
+from boomstab_middleware.backend import PROFILE_DIR_ENV, REPORT_CPU_ENV, backend_name
 from boomstab_middleware.parameters import ParameterError
 from boomstab_middleware.paramfile import ConfigError
 
@@ -137,6 +138,13 @@ def run_composed(specs: Sequence[NodeSpec]) -> int:
         for node in nodes:
             node.spin_once = composition.spin_once  # type: ignore[method-assign]  # all nodes
         cpu_start = time.process_time()
+        profile_dir = os.environ.get(PROFILE_DIR_ENV, '').strip()
+        profiler = None
+        if profile_dir:  # bench/bench_lockstep.py --profile: CPU time per function of the run
+            import cProfile  # noqa: PLC0415 - only when profiling
+
+            profiler = cProfile.Profile(time.process_time)
+            profiler.enable()
         try:
             if drivers:
                 status = int(drivers[0].run() or 0)
@@ -155,6 +163,10 @@ def run_composed(specs: Sequence[NodeSpec]) -> int:
             if os.environ.get(REPORT_CPU_ENV, '').strip() not in ('', '0'):
                 print(f'composed: cpu {time.process_time() - cpu_start:.3f} s in run',
                       file=sys.stderr, flush=True)
+            if profiler is not None:
+                profiler.disable()
+                Path(profile_dir).mkdir(parents=True, exist_ok=True)
+                profiler.dump_stats(str(Path(profile_dir) / 'composed.prof'))
         return status
     finally:
         for node in nodes:

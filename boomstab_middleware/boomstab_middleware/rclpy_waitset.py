@@ -8,10 +8,11 @@ lockstep loop that waits once per hop this was most of every node's CPU (docs/no
 :class:`LeanSpinner` keeps one ``_rclpy.WaitSet`` for the nodes it serves (rebuilt only when
 an entity is added or removed), waits on it with the timeout given to rcl directly, and takes
 every ready subscription's message and calls its callback in the same pass. Anything else that
-is ready (a parameter service request, a timer, a guard condition, the SIGINT guard) is handed
-to the nodes' ordinary executor for one ``spin_once(0)``, so the standard semantics of those
-stay rclpy's own; the QoS event handlers (waitables that only log) are left out of the lean
-wait and seen by that executor pass, which also runs every ``SWEEP_S``.
+is ready (a timer, a guard condition, the SIGINT guard) is handed to the nodes' ordinary
+executor for one ``spin_once(0)``, so the standard semantics of those stay rclpy's own. The
+services (the parameter services, six per node) and the QoS event handlers (waitables that only
+log) are left out of the lean wait: that executor pass, which also runs every ``SWEEP_S``, serves
+them (a ``ros2 param set`` is answered within ``SWEEP_S``).
 ``BOOMSTAB_RCLPY_SPIN=executor`` spins on the executor alone (the A/B baseline of
 bench/bench_lockstep.py).
 """
@@ -58,37 +59,34 @@ class LeanSpinner:
         self._signature: tuple[int, ...] = ()
         self._wait_set: Any = None
         self._subscriptions: dict[int, Any] = {}
-        self._other: list[tuple[str, Any]] = []
+        self._adds: list[tuple[Any, Any]] = []  # (wait set's add method, handle), built once
+        self._other_kinds: tuple[str, ...] = ()
         self._next_sweep = 0.0
-
-    def _entities(self) -> list[list[Any]]:
-        subscriptions, timers, clients, services, guards = [], [], [], [], []
-        for node in self.nodes:
-            subscriptions += list(node.subscriptions)
-            timers += list(node.timers)
-            clients += list(node.clients)
-            services += list(node.services)
-            guards += list(node.guards)
-        sigint = getattr(self.executor, '_sigint_gc', None)
-        guards += [gc for gc in (getattr(self.executor, '_guard', None), sigint) if gc is not None]
-        return [subscriptions, timers, clients, services, guards]
 
     def _rebuild_if_changed(self) -> None:
         # Entities are only added and removed (never swapped in place): their counts tell.
         # (rclpy's Node keeps them in lists; its properties hand out iterators.)
         signature = tuple(len(group) for node in self.nodes for group in (
-            node._subscriptions, node._timers, node._clients, node._services, node._guards))
+            node._subscriptions, node._timers, node._clients, node._guards))
         if signature == self._signature and self._wait_set is not None:
             return
-        subscriptions, timers, clients, services, guards = self._entities()
+        subscriptions = [sub for node in self.nodes for sub in node.subscriptions]
+        timers = [timer for node in self.nodes for timer in node.timers]
+        clients = [client for node in self.nodes for client in node.clients]
+        guards = [gc for node in self.nodes for gc in node.guards]
+        guards += [gc for gc in (getattr(self.executor, '_guard', None),
+                                 getattr(self.executor, '_sigint_gc', None)) if gc is not None]
         self._signature = signature
-        self._wait_set = _rclpy.WaitSet(len(subscriptions), len(guards), len(timers),
-                                        len(clients), len(services), 0,
-                                        self.nodes[0].context.handle)
+        wait_set = _rclpy.WaitSet(len(subscriptions), len(guards), len(timers), len(clients),
+                                  0, 0, self.nodes[0].context.handle)
+        self._wait_set = wait_set
         self._subscriptions = {sub.handle.pointer: sub for sub in subscriptions}
-        self._other = ([('timer', t) for t in timers] + [('client', c) for c in clients]
-                       + [('service', s) for s in services]
-                       + [('guard_condition', g) for g in guards])
+        self._adds = ([(wait_set.add_subscription, sub.handle) for sub in subscriptions]
+                      + [(wait_set.add_timer, timer.handle) for timer in timers]
+                      + [(wait_set.add_client, client.handle) for client in clients]
+                      + [(wait_set.add_guard_condition, gc.handle) for gc in guards])
+        self._other_kinds = tuple(kind for kind, group in (
+            ('timer', timers), ('client', clients), ('guard_condition', guards)) if group)
 
     def spin_once(self, timeout_sec: float | None) -> bool:
         """Wait up to ``timeout_sec`` (None: forever), serve what is ready.
@@ -100,10 +98,8 @@ class LeanSpinner:
         self._rebuild_if_changed()
         wait_set = self._wait_set
         wait_set.clear_entities()
-        for sub in self._subscriptions.values():
-            wait_set.add_subscription(sub.handle)
-        for kind, entity in self._other:
-            getattr(wait_set, f'add_{kind}')(entity.handle)
+        for add, handle in self._adds:
+            add(handle)
         timeout_ns = -1 if timeout_sec is None else max(0, round(timeout_sec * _NS_PER_S))
         wait_set.wait(timeout_ns)
         for pointer in wait_set.get_ready_entities('subscription'):
@@ -115,12 +111,12 @@ class LeanSpinner:
                 sub.callback(taken[0])
             else:
                 sub.callback(*taken)
-        other = any(wait_set.get_ready_entities(kind)
-                    for kind in ('timer', 'client', 'service', 'guard_condition'))
+        other = any(wait_set.get_ready_entities(kind) for kind in self._other_kinds)
         now = time.monotonic()
         if other or now >= self._next_sweep:
-            # The rest, and every SWEEP_S the QoS event handlers (waitables: incompatible QoS,
-            # lost messages), which only log: the executor's own wait sees them.
+            # The rest, and every SWEEP_S the services (parameter services: a request waits
+            # at most SWEEP_S) and the QoS event handlers (waitables that only log): the
+            # executor's own wait sees them.
             self._next_sweep = now + SWEEP_S
             self.executor.spin_once(timeout_sec=0)
         return other

@@ -1,11 +1,14 @@
 """``boomstab demo --out DIR`` (``make demo``): the paper scenario end to end, with a report.
 
-1. the bringup twice on the paper scenario (seed Figure 14), lockstep, on rclpy where it imports
-   (``make demo`` runs this in the ROS 2 environment .venv-ros), else the DDS backend: no control
-   (``DIR/no_control``) and fuzzy PD (``DIR/fuzzy_pd``), each a bag, logs and metrics.json;
+1. the bringup twice on the paper scenario (seed Figure 14), lockstep, side by side (each in
+   its own ROS_DOMAIN_ID; ``--one-at-a-time``: one after the other), on rclpy where it imports
+   (``make demo`` runs this in the ROS 2 environment .venv-ros) with each run's four nodes
+   composed into one process (``boomstab bringup --composed``), else the DDS backend (four
+   processes a run): no control (``DIR/no_control``) and fuzzy PD (``DIR/fuzzy_pd``), each a
+   bag, logs and metrics.json;
 2. both bags through ``boomstab replay`` (``DIR/replay/<run>``: bag with the replayed
-   estimates, accuracy.json, replay.log), each started as soon as its bag is complete, so the
-   first replay runs beside the second bringup (niced);
+   estimates, accuracy.json, replay.log), each started as soon as its bag is complete (niced
+   one at a time, where it runs beside the next bringup);
 3. ``DIR/report.md`` with Table 6 beside the paper, the Figures 15-20 (``DIR/figures``), the
    bags and their sizes; ``DIR/demo.json`` with the wall time of each stage.
 
@@ -111,8 +114,11 @@ def domain_ids(given: Sequence[int] | None) -> tuple[int, int]:
     return ids[0], ids[1]
 
 
-def _start_replay(run_info: ReportRun) -> subprocess.Popen[bytes]:
-    """``boomstab replay <run>/bag --out replay/<run>`` as a niced child, output to replay.log."""
+def _start_replay(run_info: ReportRun, *, niced: bool) -> subprocess.Popen[bytes]:
+    """``boomstab replay <run>/bag --out replay/<run>`` as a child, output to replay.log.
+
+    ``niced`` (one run after the other): the lockstep loop of the next bringup goes first.
+    """
     assert run_info.replay_dir is not None
     run_info.replay_dir.mkdir(parents=True, exist_ok=True)
     argv = [sys.executable, '-m', 'boomstab_bringup.cli', 'replay',
@@ -121,7 +127,8 @@ def _start_replay(run_info: ReportRun) -> subprocess.Popen[bytes]:
           '(in the background)', flush=True)
     with (run_info.replay_dir / 'replay.log').open('wb') as log:
         return subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, preexec_fn=_nice)  # noqa: PLW1509
+                                stdin=subprocess.DEVNULL,
+                                preexec_fn=_nice if niced else None)  # noqa: PLW1509
 
 
 def _nice() -> None:  # runs in the child between fork and exec
@@ -139,7 +146,8 @@ def _clean(out: Path) -> None:
 
 def _finish_bringup(folder: str, started_run: tuple[subprocess.Popen[str], float, ReportRun],
                     stages: dict[str, float],
-                    replays: dict[str, tuple[subprocess.Popen[bytes], float]]) -> int:
+                    replays: dict[str, tuple[subprocess.Popen[bytes], float]], *,
+                    niced: bool) -> int:
     """Wait for one bringup; on success start its replay (beside what still runs)."""
     process, started_at, run_info = started_run
     status = process.wait()
@@ -148,7 +156,7 @@ def _finish_bringup(folder: str, started_run: tuple[subprocess.Popen[str], float
         print(f'demo: bringup {run_info.label} failed (status {status}; see '
               f'{run_info.run_dir / "logs"})', file=sys.stderr)
         return status
-    replays[folder] = (_start_replay(run_info), time.monotonic())
+    replays[folder] = (_start_replay(run_info, niced=niced), time.monotonic())
     return 0
 
 
@@ -186,12 +194,13 @@ def run(args: argparse.Namespace) -> int:
                 label, controller, out / folder, scenario=args.scenario, backend=backend,
                 domain_id=domain_id, quiet=args.quiet), time.monotonic(), run_info)
             if args.one_at_a_time:
-                status = _finish_bringup(folder, bringups[folder], stages, replays)
+                status = _finish_bringup(folder, bringups[folder], stages, replays,
+                                         niced=True)
                 if status != 0:
                     return status
         for folder, started_run in bringups.items():
             if folder not in replays:
-                status = _finish_bringup(folder, started_run, stages, replays)
+                status = _finish_bringup(folder, started_run, stages, replays, niced=False)
                 if status != 0:
                     return status
         for folder, (process, started_at) in replays.items():
