@@ -321,7 +321,8 @@ def run_bringup(options: BringupOptions) -> BringupResult:
                 bag, out, scenario_path=scenario_path, controller=options.controller,
                 realtime=realtime,
                 extra={'backend': options.backend, 'composed': options.composed,
-                       'mode': 'realtime' if options.realtime else 'lockstep', 'wall_s': round(result.wall_s, 3),
+                       'mode': 'realtime' if options.realtime else 'lockstep',
+                       'wall_s': round(result.wall_s, 3),
                        'recorded_messages': sum(result.recorded.values()),
                        'killed': [{'node': node, 'before_step': step}
                                   for node, step in killer.killed],
