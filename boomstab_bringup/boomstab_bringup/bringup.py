@@ -59,6 +59,7 @@ from boomstab_bringup.children import (
     FaultKiller,
     Progress,
 )
+from boomstab_bringup.kernels import warm_kernels
 from boomstab_bringup.standalone import standalone_main
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
 from boomstab_controller.core.params import CONTROLLER_MODES
@@ -252,6 +253,7 @@ def run_bringup(options: BringupOptions) -> BringupResult:
         raise ValueError(f'{scenario_path}: a kill fault needs the nodes as separate processes '
                          '(not composed)')
     bag = prepare_out(out)
+    warm_kernels()  # the nodes then load the compiled kernels from numba's cache
     result = BringupResult(status=0, bag=bag)
     progress = Progress(scenario.duration_s, show=options.progress)
     killer = FaultKiller()
