@@ -17,9 +17,10 @@ period is missed when its command has not arrived within one period of its stamp
 last sample it waits ``answer_timeout_s`` for the last answers, then prints one JSON line
 ``rig: {...}`` (samples, answered, missed, latency percentiles) on stdout and exits 0.
 
-``paced: true`` publishes the next sample only once the previous one was answered (or after
-``answer_timeout_s``), still at most one per period: every sample's answer is awaited, so the
-count of answers does not depend on the load (the test of the rig case).
+``paced: true`` publishes the next sample only once the previous one was answered (sending it
+again every ``RESEND_S`` until then, for at most ``answer_timeout_s``), still at most one per
+period: every sample's answer is awaited, so the count of answers does not depend on the load
+(the test of the rig case).
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ __all__ = ['RigDriver', 'RigDriverOptions', 'RigSamples', 'load_samples', 'main'
 NODE_NAME = 'rig_driver'
 _NS_PER_S = 1_000_000_000  # [ns/s] definition
 _OPERATOR_SOURCE = 0  # boomstab_msgs/ValveCommand OPERATOR
+RESEND_S = 0.05  # [s] wall, paced: an unanswered sample is sent again this often
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -208,7 +210,8 @@ class RigDriver:
             stamps.append(stamp_ns)
             due += period_ns
             if self.options.paced:
-                self._await(lambda s=stamp_ns: s in self.answers_ns)
+                self._await(lambda s=stamp_ns: s in self.answers_ns,
+                            resend=lambda k=k, s=stamp_ns: self._publish(k, s))
                 due = max(due, time.monotonic_ns())
             elif due < time.monotonic_ns() - period_ns:  # a skipped period: next one on time
                 due = time.monotonic_ns()
@@ -217,9 +220,20 @@ class RigDriver:
         print(f'rig: {json.dumps(summary)}', flush=True)
         return 0
 
-    def _await(self, done: Any) -> None:
-        deadline = time.monotonic() + self.options.answer_timeout_s
-        while self.node.ok() and not done() and time.monotonic() < deadline:
+    def _await(self, done: Any, *, resend: Any = None) -> None:
+        """Spin until ``done()`` or ``answer_timeout_s``; ``resend()`` every ``RESEND_S``.
+
+        Paced, a sample is sent again until answered: a reader that has not yet processed the
+        driver's announcement drops what arrives (the first samples of a run), and the same
+        stamp sent again is new to it.
+        """
+        now = time.monotonic()
+        deadline = now + self.options.answer_timeout_s
+        resend_at = now + RESEND_S
+        while self.node.ok() and not done() and (now := time.monotonic()) < deadline:
+            if resend is not None and now >= resend_at:
+                resend()
+                resend_at = now + RESEND_S
             self.node.spin_once(0.001)
 
 

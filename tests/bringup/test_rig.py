@@ -16,6 +16,7 @@ from rosbags.rosbag2 import Reader
 
 from boomstab_bringup import cli
 from boomstab_bringup.rig_driver import load_samples
+from boomstab_middleware.typestore import get_typestore
 
 pytestmark = pytest.mark.slow
 
@@ -30,11 +31,17 @@ def test_rig_answers_every_sample(tmp_path: Path) -> None:
     summary = json.loads((out / 'rig.json').read_text())
     assert summary['samples'] == 301
     assert summary['answered'] == 301
+    store = get_typestore()
+    stamps: dict[str, set[int]] = {}
     with Reader(out / 'bag') as reader:
-        counts = {c.topic: c.msgcount for c in reader.connections}
-    assert counts['/boom/valve/command'] >= 301
-    assert counts['/boom/estimate'] >= 1
-    assert counts['/boom/operator/command'] == 301
+        for connection, _, raw in reader.messages():
+            msg = store.deserialize_cdr(bytes(raw), connection.msgtype)
+            stamps.setdefault(connection.topic, set()).add(
+                msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+    # Paced, an unanswered sample is sent again with its stamp: 301 samples, each answered.
+    assert len(stamps['/boom/operator/command']) == 301
+    assert stamps['/boom/valve/command'] == stamps['/boom/operator/command']
+    assert stamps['/boom/estimate'] <= stamps['/boom/operator/command']
 
 
 def test_rig_driver_samples_follow_the_scenario(tmp_path: Path) -> None:
