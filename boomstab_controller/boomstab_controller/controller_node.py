@@ -25,10 +25,13 @@ work-port pressures and passes each step's readings, the estimate's age and its 
 count to :class:`~boomstab_controller.core.supervision.SupervisedController`, which falls back
 to the conventional command at the step the inputs become unusable (WARN on ``/diagnostics``
 for a missing or stale estimate, ERROR for a failed sensor test) and blends control back in.
-With ``scenario_file`` set, that scenario's middleware faults on ``estimate``
-(:mod:`boomstab_sim.core.faults`) are applied to the estimates as they arrive, by their stamps,
-and its dropouts and its kill of ``estimator_node`` tell the node which steps no estimate will
-come for, so a faulty lockstep run is as deterministic as a healthy one.
+Faults are injected on the way in, never by this node: under a faulty scenario the bringup
+puts ``boomstab_sim.fault_injector_node`` between the estimator and this node's ``estimate``
+input. A lockstep input that will not come for a step (an estimate the fault withholds, a
+reading a dropout silences, the estimates of a killed estimator) arrives as a marker on
+``estimate``: an Estimate stamped t_k whose ``header.frame_id`` is ``absent:`` and the input
+names; the step is then answered once the rest of its inputs are in, so a faulty lockstep run
+is as deterministic as a healthy one.
 
 No maths here: the core (:class:`boomstab_controller.core.Controller`) does it all.
 """
@@ -52,6 +55,7 @@ from boomstab_controller.core.params import NODE_NAME, default_params_path
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
 from boomstab_middleware import (
     DEFAULT_QOS,
+    SENSOR_DATA_QOS,
     message_type,
     run_node,
     stamp_to_nanoseconds,
@@ -60,13 +64,15 @@ from boomstab_middleware import (
 from boomstab_middleware.descriptors import ParamSpec
 from boomstab_middleware.nodekit import (
     Periodic,
+    StagedServer,
     StampJoin,
+    absent_inputs,
     declare_node_parameters,
     diagnostic_array,
     diagnostics_publisher,
     reconfigure_on_change,
     require_positive,
-    serve_in_stages,
+    spin_server,
     warn_counted,
 )
 from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, nanoseconds_to_seconds
@@ -74,6 +80,7 @@ from boomstab_middleware.timeutil import NANOSECONDS_PER_SECOND, nanoseconds_to_
 __all__ = ['ControllerNode', 'ControllerNodeOptions', 'main']
 
 _NS_PER_S = NANOSECONDS_PER_SECOND
+_PRESSURE_QOS = {'reliable': DEFAULT_QOS, 'sensor_data': SENSOR_DATA_QOS}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,11 +93,14 @@ class ControllerNodeOptions:
     valve_command_subscribers: int = 2  # plant_node + estimator_node must match before start
     diagnostics_period_s: float = 1.0  # s of message time between /diagnostics messages
     control_period_s: float = 1e-3  # s, the plant's control period (supervision's time base)
-    scenario_file: str = ''  # scenario whose middleware faults act on estimate ('' = none)
     resume_after_s: float = 0.05  # s of good inputs before control returns (reasoning)
     resume_blend_s: float = 0.02  # s, linear blend of the correction on the return (reasoning)
+    pressure_qos: str = 'reliable'  # 'reliable' (lockstep) or 'sensor_data' (best effort)
 
     def __post_init__(self) -> None:
+        if self.pressure_qos not in _PRESSURE_QOS:
+            raise ValueError(f'pressure_qos: must be one of {", ".join(_PRESSURE_QOS)}, '
+                             f'got {self.pressure_qos!r}')
         require_positive(self, ('estimate_timeout_s', 'match_timeout_s', 'diagnostics_period_s',
                                 'control_period_s'))
         for name in ('resume_after_s', 'resume_blend_s'):
@@ -114,10 +124,10 @@ _OPTION_DESCRIPTIONS = {
     'diagnostics_period_s': '[s] message time between /diagnostics messages',
     'control_period_s': "[s] the plant's control period: the supervision's step (max input "
                         'age, resume and blend times)',
-    'scenario_file': 'scenario YAML whose middleware faults (delay, drop, reorder on estimate) '
-                     'are injected on arrival; empty: none',
     'resume_after_s': '[s] inputs usable this long before control returns after a fallback',
     'resume_blend_s': '[s] the correction is blended in linearly over this time on the return',
+    'pressure_qos': "QoS of the work-port pressure subscriptions: 'reliable' (ROS default, "
+                    "lockstep) or 'sensor_data' (best effort, matches any transducer driver)",
 }
 
 
@@ -162,26 +172,11 @@ class ControllerNode:
                 period, self.params.stale_timeout_s),
             resume_after_s=self.options.resume_after_s,
             resume_blend_s=self.options.resume_blend_s))
-        self.message_faults: Any = None
-        self._dropouts: Any = None  # the scenario's DropoutSchedule (dropouts, estimator kill)
-        if self.options.scenario_file:
-            from boomstab_sim.core.faults import (  # noqa: PLC0415 (fault runs only)
-                DropoutSchedule,
-                MessageFaults,
-            )
-            from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
-
-            scenario_faults = load_scenario(self.options.scenario_file).faults
-            faults = MessageFaults(scenario_faults, self.options.control_period_s,
-                                   topic='estimate')
-            self.message_faults = faults if faults.active else None
-            self._dropouts = DropoutSchedule(scenario_faults, self.options.control_period_s)
-        self._dt_ns = round(self.options.control_period_s * _NS_PER_S)
         self._input_rejected: int | None = None  # rejected_samples of the newest estimate
         self._pressures: tuple[float | None, float | None] | None = None
         self._newest_pressures: dict[str, tuple[int, float]] = {}
         self.counters = {'commands': 0, 'estimate_timeouts': 0, 'unanswered_steps': 0,
-                         'late_inputs': 0, 'repeated_answers': 0}
+                         'late_inputs': 0, 'repeated_answers': 0, 'absent_markers': 0}
         self.pub_valve = node.create_publisher(
             message_type('boomstab_msgs/msg/ValveCommand'), 'valve/command', DEFAULT_QOS)
         self.pub_state = node.create_publisher(
@@ -216,20 +211,18 @@ class ControllerNode:
                     publisher.publish(answer)
                 self.counters['repeated_answers'] += 1
                 return
-            arriving = [(stamp_ns, msg)]
-            if self.message_faults is not None:
-                arriving = [(sent * self._dt_ns, m) for sent, m in
-                            self.message_faults.deliver(stamp_ns // self._dt_ns, msg)]
-                if all(sent != stamp_ns for sent, _ in arriving):
-                    self._add('estimate', stamp_ns, None)  # withheld: answer the step now
-            for sent_ns, item in arriving:
-                late = self.inputs.late
-                if sent_ns == stamp_ns:
-                    self._add('estimate', sent_ns, item)
-                if (sent_ns != stamp_ns or self.inputs.late > late) and (
-                        self._input is None or stamp_to_seconds(item.header.stamp)
-                        > self._input.t):
-                    self._use_estimate(item)  # late, but the newest
+            absent = absent_inputs(str(msg.header.frame_id))
+            if absent is not None:  # inputs of this step that will not come (nodekit's marker)
+                self.counters['absent_markers'] += 1
+                for name in absent:
+                    if name in self.inputs.names:
+                        self._add(name, stamp_ns, None)
+                return
+            late = self.inputs.late
+            self._add('estimate', stamp_ns, msg)
+            if self.inputs.late > late and (
+                    self._input is None or stamp_to_seconds(msg.header.stamp) > self._input.t):
+                self._use_estimate(msg)  # late, but the newest
         else:
             self._use_estimate(msg)
             stamp_ns = stamp_to_nanoseconds(msg.header.stamp)
@@ -258,12 +251,6 @@ class ControllerNode:
         self._newest_operator = (stamp_ns, float(msg.command))
         if self.options.lockstep:
             self._add('operator', stamp_ns, msg)
-            # An injected dropout (no reading, hence no estimate) or the estimator killed by the
-            # scenario: those inputs will not come for this step.
-            silenced = () if self._dropouts is None else self._dropouts.silenced(
-                stamp_ns // self._dt_ns)
-            for name in silenced:
-                self._add(name, stamp_ns, None)
         elif time.monotonic() - self._estimate_seen > self.options.estimate_timeout_s:
             self.counters['estimate_timeouts'] += 1
             self._answer(stamp_ns, float(msg.command))
@@ -350,13 +337,15 @@ class ControllerNode:
                     **{f'unusable_{name}': count
                        for name, count in supervision.by_reason.items()},
                     'max_resume_step': repr(supervision.max_resume_step),
-                    'dropped_estimates': getattr(self.message_faults, 'dropped', 0),
-                    'delayed_estimates': getattr(self.message_faults, 'delayed', 0),
                     **self.counters}))
 
     # -- run ---------------------------------------------------------------------------
     def run(self) -> int:
-        """Start up in stages (docs/nodes.md), then answer until shutdown.
+        """Start up in stages (:meth:`server`), then answer until shutdown."""
+        return spin_server(self.node, self.server())
+
+    def server(self) -> StagedServer:
+        """The start-up in stages (docs/nodes.md) and the answering, one tick at a time.
 
         1. valve/command has matched plant_node and estimator_node; 2. (lockstep) the estimate
         reader has matched the estimator's writer, which the estimator creates only once all
@@ -366,7 +355,7 @@ class ControllerNode:
         announcement.
         """
         wait = 1 if self.options.lockstep else 0  # a rig needs no estimator to start
-        return serve_in_stages(
+        return StagedServer(
             self.node, timeout_sec=self.options.match_timeout_s, process=self.process,
             on_serving=self._start_estimate_clock,
             stages=(lambda: [(self.pub_valve, self.options.valve_command_subscribers)],
@@ -396,7 +385,8 @@ class ControllerNode:
                     self._on_operator_command, DEFAULT_QOS), 1),
                 *[(self.node.create_subscription(
                     fluid_pressure, f'work_port/{name}/pressure',
-                    lambda msg, name=name: self._on_pressure(name, msg), DEFAULT_QOS), wait)
+                    lambda msg, name=name: self._on_pressure(name, msg),
+                    _PRESSURE_QOS[self.options.pressure_qos]), wait)
                   for name in ('extend', 'retract')]]
 
 
