@@ -180,9 +180,12 @@ def write_report(out_dir: str | Path, runs: Sequence[ReportRun], *,
     off = metrics.get('off', {})
     on = metrics.get('fuzzy_pd', metrics.get('pd', {}))
     lines = [f'# boomstab: {scenario_name} scenario, no control vs fuzzy PD', '']
-    lines += [f'Both runs: the four nodes (plant, estimator, controller, recorder) as separate '
-              f'processes on the {off.get("bringup", {}).get("backend", "dds")} backend, '
-              f'{off.get("bringup", {}).get("mode", "lockstep")}, recorded into rosbag2 MCAP '
+    bringup = off.get('bringup', {})
+    where = ('composed into one process on one executor' if bringup.get('composed')
+             else 'as separate processes')
+    lines += [f'Both runs: the four nodes (plant, estimator, controller, recorder) {where} '
+              f'on the {bringup.get("backend", "dds")} backend, '
+              f'{bringup.get("mode", "lockstep")}, recorded into rosbag2 MCAP '
               'bags; the numbers below are computed from the bags.', '']
     lines += ['## Table 6: pressure overshoot and settling time', '',
               'P1 = piston-side chamber pressure (truth topic). Overshoot = the largest '
