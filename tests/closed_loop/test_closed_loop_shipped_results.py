@@ -21,43 +21,43 @@ from boomstab_sim.core.paper import EVENT_NAMES
 #: (overshoot %, settling s) per mode and event: ``boomstab compare`` on the shipped files.
 TABLE6: Final[dict[str, dict[str, tuple[float, float]]]] = {
     'off': {
-        'extend_start': (47.54, 0.432),
-        'extend_stop': (33.11, 0.42),
-        'retract_start': (58.3, 0.569),
-        'retract_stop': (38.43, 0.487),
+        'extend_start': (55.01, 0.331),
+        'extend_stop': (35.32, 0.660),
+        'retract_start': (68.87, 0.518),
+        'retract_stop': (31.02, 0.790),
     },
     'pd': {
-        'extend_start': (42.23, 0.367),
-        'extend_stop': (16.2, 0.289),
-        'retract_start': (58.55, 0.582),
-        'retract_stop': (37.93, 0.426),
+        'extend_start': (56.31, 0.326),
+        'extend_stop': (23.84, 2.112),
+        'retract_start': (71.27, 0.531),
+        'retract_stop': (19.51, 0.672),
     },
     'fuzzy_pd': {
-        'extend_start': (37.79, 0.31),
-        'extend_stop': (14.95, 0.256),
-        'retract_start': (58.18, 0.585),
-        'retract_stop': (37.59, 0.444),
+        'extend_start': (53.19, 0.273),
+        'extend_stop': (22.08, 2.218),
+        'retract_start': (71.85, 0.545),
+        'retract_stop': (10.99, 0.649),
     },
     'pressure_feedback': {
-        'extend_start': (31.43, 0.138),
-        'extend_stop': (0.21, 0.063),
-        'retract_start': (54.48, 0.583),
-        'retract_stop': (40.81, 0.637),
+        'extend_start': (50.88, 0.241),
+        'extend_stop': (23.97, 1.413),
+        'retract_start': (69.68, 0.517),
+        'retract_stop': (57.38, 0.258),
     },
 }
 #: Paper targets the fuzzy PD meets: {event: (overshoot met, settling met)}.
 FUZZY_MET: Final[dict[str, tuple[bool, bool]]] = {
-    'extend_start': (True, False),
-    'extend_stop': (True, True),
+    'extend_start': (False, False),
+    'extend_stop': (True, False),
     'retract_start': (False, False),
-    'retract_stop': (False, False),
+    'retract_stop': (True, False),
 }
 #: Table 5: (real, imag) of the dominant pair, 1/s, per mode.
 TABLE5: Final[dict[str, tuple[float, float]]] = {
-    'off': (-6.515, 91.832),
-    'fuzzy_pd': (-8.449, 93.842),
-    'pd': (-6.510, 91.850),
-    'pressure_feedback': (-21.414, 87.727),
+    'off': (-6.749, 96.467),
+    'fuzzy_pd': (-8.017, 99.988),
+    'pd': (-6.740, 96.499),
+    'pressure_feedback': (-21.853, 109.701),
 }
 
 OVERSHOOT_ABS_PCT: Final = 0.05  # percentage points: the report's resolution is 0.1
@@ -89,8 +89,7 @@ def test_fuzzy_targets_met_and_limits(comparison: Comparison) -> None:
     assert {name: (e['overshoot_met'], e['settling_met'])
             for name, e in fuzzy['events'].items()} == FUZZY_MET
     for mode in ('pd', 'fuzzy_pd', 'pressure_feedback'):
-        # Within 5 mm of no control: every mode (1.3-1.5 mm the PDs, 0.26 mm the load-pressure
-        # feedback, which the gate stops at rest; docs/tuning.md section 6).
+        # Within 5 mm of no control, every mode on the vented-CBV machine.
         assert met[mode]['final_position_met'], mode
         assert met[mode]['valve_command_in_range'], mode
 
