@@ -60,11 +60,13 @@ from boomstab_bringup.children import (
     Progress,
 )
 from boomstab_bringup.kernels import warm_kernels
+from boomstab_bringup.recording.bagread import BagReadError
 from boomstab_bringup.standalone import standalone_main
 from boomstab_bringup.supervisor import ChildExit, ChildSpec, Supervisor
 from boomstab_controller.core.params import CONTROLLER_MODES
 from boomstab_middleware.events import parse_event
 from boomstab_middleware.paramfile import ConfigError, shipped_config_path
+from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 __all__ = [
     'NAMESPACE',
@@ -176,13 +178,11 @@ class BringupResult:
 def _scenario_path(options: BringupOptions) -> Path:
     if options.scenario is not None:
         return options.scenario.resolve()
-    from boomstab_sim.core.scenario import paper_scenario_path  # noqa: PLC0415
 
     return Path(paper_scenario_path())
 
 
 def _has_faults(options: BringupOptions) -> bool:
-    from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
 
     return bool(load_scenario(_scenario_path(options)).faults)
 
@@ -244,8 +244,6 @@ class _StopRequestedError(Exception):
 
 def run_bringup(options: BringupOptions) -> BringupResult:
     """Run one scenario with the four nodes; see the module docstring."""
-    from boomstab_sim.core.scenario import load_scenario  # noqa: PLC0415
-
     out = options.out
     scenario_path = _scenario_path(options)
     scenario = load_scenario(scenario_path)
@@ -315,7 +313,6 @@ def run_bringup(options: BringupOptions) -> BringupResult:
     if notes:
         result.message = '\n'.join(filter(None, [result.message, *notes]))
     if result.status == 0 and (bag / 'metadata.yaml').is_file():
-        from boomstab_bringup.recording.bagread import BagReadError  # noqa: PLC0415
 
         realtime = {'realtime': deadlines.block(options.backend)} if options.realtime else {}
         try:

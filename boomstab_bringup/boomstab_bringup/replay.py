@@ -36,6 +36,8 @@ import numpy as np
 from boomstab_bringup.recording import BagRecorder, qos_profile
 from boomstab_bringup.recording.bagread import BagContents, BagReadError, read_bag
 from boomstab_bringup.standalone import standalone_main
+from boomstab_estimator.core import Estimator, load_estimator_params
+from boomstab_estimator.core.accuracy import estimator_accuracy
 from boomstab_middleware.paramfile import ConfigError, read_yaml
 from boomstab_middleware.timeutil import (
     header_stamp_nanoseconds,
@@ -337,8 +339,6 @@ class _Replayer:
 
     def write_accuracy(self, out_dir: Path, bag: Path, problem: str) -> None:
         """accuracy.json: the estimator block where truth exists, and the live comparison."""
-        from boomstab_estimator.core.accuracy import estimator_accuracy  # noqa: PLC0415
-
         result = self.result
         report: dict[str, Any] = {'source_bag': str(bag), 'estimates': result.estimates,
                                   'estimate_topic': self.topic_map.estimate_topic}
@@ -386,8 +386,6 @@ def replay_bag(
             damaged bag (``.result`` holds the partial replay, which was written).
         ConfigError: Bad estimator parameter file.
     """
-    from boomstab_estimator.core import Estimator, load_estimator_params  # noqa: PLC0415
-
     bag = Path(bag)
     out_dir = Path(out_dir)
     try:

@@ -40,6 +40,8 @@ from boomstab_middleware import DEFAULT_QOS, SENSOR_DATA_QOS, message_type, run_
 from boomstab_middleware.nodekit import declare_dataclass, set_stamp_ns, wait_for_matches
 from boomstab_middleware.paramfile import ConfigError
 from boomstab_middleware.timeutil import stamp_to_nanoseconds
+from boomstab_sim.core.plant import Plant
+from boomstab_sim.core.scenario import load_scenario, paper_scenario_path
 
 __all__ = ['RigDriver', 'RigDriverOptions', 'RigSamples', 'load_samples', 'main',
            'rig_summary']
@@ -121,8 +123,6 @@ def load_samples(source: str, *, period_s: float, duration_s: float) -> RigSampl
 def _scenario_samples(path: Path | None, *, period_s: float) -> RigSamples:
     """The scenario's operator profile through the plant, valve = operator (no control)."""
     from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415 - numba, on demand
-    from boomstab_sim.core.plant import Plant  # noqa: PLC0415
-    from boomstab_sim.core.scenario import load_scenario, paper_scenario_path  # noqa: PLC0415
 
     scenario = load_scenario(path if path is not None else paper_scenario_path())
     plant = Plant(scenario.plant_params(load_plant_params()), mass_scale=scenario.mass_scale,

@@ -29,6 +29,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from boomstab_controller.core.params import CONTROLLER_MODES, CORRECTING_MODES
+from boomstab_estimator.core.accuracy import accuracy_from_run
 from boomstab_lab.experiments import Knobs, LoopSetup, evaluate_many, run_knobs, run_summary
 from boomstab_lab.objective import (
     COST_TERMS,
@@ -91,10 +92,6 @@ class Comparison:
 
 def estimator_block(record: RunRecord) -> dict[str, float] | None:
     """The estimator's accuracy against the truth (its ``accuracy_from_run``), if provided."""
-    try:
-        from boomstab_estimator.core.accuracy import accuracy_from_run  # noqa: PLC0415
-    except ImportError:
-        return None
     try:
         block = accuracy_from_run(record)
     except (KeyError, ValueError):

@@ -25,11 +25,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from boomstab_estimator.core import EstimatorParams
+from boomstab_estimator.core import Estimator, EstimatorParams
 from boomstab_estimator.core.accuracy import estimator_accuracy, targets_met
 from boomstab_estimator.core.identify import CommissioningData, run_estimator
 from boomstab_lab.closed_loop import run_closed_loop
+from boomstab_lab.stepper import LoopStepper
 from boomstab_sim.core.params import NoiseParams, PlantParams
+from boomstab_sim.core.plant import Plant
 from boomstab_sim.core.run_record import RunRecord
 from boomstab_sim.core.scenario import Scenario, control_times
 
@@ -222,10 +224,6 @@ def drift_run(params: EstimatorParams, plant: PlantParams, *, seed: int = 7,
         ``stop_error``), the least-squares drift rate of those errors (m/s), ``moves``,
         ``end_stop_moves`` and how often the estimator re-referenced on an end stop.
     """
-    from boomstab_estimator.core import Estimator  # noqa: PLC0415
-    from boomstab_lab.stepper import LoopStepper  # noqa: PLC0415
-    from boomstab_sim.core.plant import Plant  # noqa: PLC0415
-
     estimator = Estimator(params)
     operator = Operator(seed=seed, stroke_m=plant.stroke_m, end_stop_share=end_stop_share)
     stepper = LoopStepper(Plant(plant, noise=noise, seed=seed), dt=dt, estimator=estimator,

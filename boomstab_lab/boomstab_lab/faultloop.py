@@ -27,12 +27,17 @@ from typing import Any
 
 import numpy as np
 
-from boomstab_controller.core import Controller, ControllerInput, ControllerParams
+from boomstab_controller.core import (
+    Controller,
+    ControllerInput,
+    ControllerParams,
+    load_controller_params,
+)
 from boomstab_controller.core.supervision import SupervisedController, SupervisionParams
-from boomstab_estimator.core import Estimator, EstimatorParams
+from boomstab_estimator.core import Estimator, EstimatorParams, load_estimator_params
 from boomstab_lab.stepper import LoopStepper, Readings
 from boomstab_sim.core.faults import MessageFaults, SensorFaults, kill_steps
-from boomstab_sim.core.params import PlantParams
+from boomstab_sim.core.params import PlantParams, load_plant_params
 from boomstab_sim.core.plant import Plant, PlantSample
 from boomstab_sim.core.run_record import RunRecord, run_event_metrics
 from boomstab_sim.core.scenario import Scenario, control_times, load_scenario
@@ -58,10 +63,6 @@ class FaultRun:
 
 def shipped_cores() -> tuple[PlantParams, EstimatorParams, ControllerParams]:
     """The shipped parameter files' plant, estimator and controller (the machine as it runs)."""
-    from boomstab_controller.core import load_controller_params  # noqa: PLC0415
-    from boomstab_estimator.core import load_estimator_params  # noqa: PLC0415
-    from boomstab_sim.core.params import load_plant_params  # noqa: PLC0415
-
     return load_plant_params(), load_estimator_params(), load_controller_params()
 
 

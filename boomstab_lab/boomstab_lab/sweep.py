@@ -213,7 +213,7 @@ def _local(chunks: Sequence[tuple[SweepJob, tuple[int, ...]]], workers: int
 
 def _dask_client(address: str) -> Any:
     try:
-        from distributed import Client  # noqa: PLC0415
+        from distributed import Client  # noqa: PLC0415 - distributed loads only for --scheduler (a heavy import)
     except ImportError as exc:  # pragma: no cover - distributed is in requirements.txt
         raise RuntimeError('--scheduler needs the distributed package '
                            '(pip install distributed)') from exc
@@ -222,7 +222,7 @@ def _dask_client(address: str) -> Any:
 
 def _dask(client: Any, chunks: Sequence[tuple[SweepJob, tuple[int, ...]]]
           ) -> Iterator[list[dict[str, Any]]]:
-    from distributed import as_completed as dask_completed  # noqa: PLC0415
+    from distributed import as_completed as dask_completed  # noqa: PLC0415 - distributed loads only for --scheduler (a heavy import)
 
     futures = client.map(run_chunk, list(chunks), pure=False)
     try:

@@ -122,7 +122,7 @@ def _run_app(node: Any, node_factory: Callable[[Any], Any]) -> int:
     profile_dir = os.environ.get(PROFILE_DIR_ENV, '').strip()
     profiler = None
     if profile_dir:  # bench/bench_lockstep.py --profile: CPU time per function of the run
-        import cProfile  # noqa: PLC0415
+        import cProfile  # noqa: PLC0415 - only when a profile is asked for
 
         profiler = cProfile.Profile(time.process_time)
         profiler.enable()

@@ -97,7 +97,7 @@ def _mcap_map(entries: dict[str, str]) -> bytes:
 def _read_with_mcap_library(file: Path) -> BagContents:
     """A complete MCAP file read with the ``mcap`` library (any compression it supports)."""
     from mcap.exceptions import McapError  # noqa: PLC0415 - only for such files
-    from mcap.reader import make_reader  # noqa: PLC0415
+    from mcap.reader import make_reader  # noqa: PLC0415 - only for such files
 
     contents = BagContents(file=file, typestore=rosbags_typestore(Stores.EMPTY))
     problems: list[str] = []

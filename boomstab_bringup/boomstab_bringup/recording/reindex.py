@@ -89,7 +89,7 @@ def _take_chunk(result: RecoveredMcap, body: bytes) -> bool:
         raise _CorruptRecordError('chunk data runs past the chunk record')
     records = body[pos + 8:pos + 8 + size]
     if compression == 'zstd':
-        from rosbags.rosbag2.storage_mcap import decompress  # noqa: PLC0415
+        from rosbags.rosbag2.storage_mcap import decompress  # noqa: PLC0415 - only for zstd-compressed chunks
 
         try:
             records = decompress(records, compression, uncompressed_size, 0)
