@@ -33,7 +33,7 @@
     line_resistance_retract_pa_s_m3: 1.13617e+09  # Pa s/m^3, R2 + R_trans(r) of Eq. 22; calibration in [5e8, 6e9]
     check_flow_gain: 7.5e-7  # m^3/s/sqrt(Pa), check valve fully open (2 bar at 20 l/min)
     # --- dual counterbalance valve (Eqs. 4-10, 14-15, Table 2): two vented 3:1 cartridges (spring chamber to atmosphere, so port-2 back pressure does not enter the force balance: Sun 4-port vented counterbalance CWCA, the vented construction as on sunhydraulics.com/model/MWDP) of the size of the Sun CBCA (15 gpm, 3:1, 70-280 bar "H" or 28-105 bar "I" adjustment range, sunhydraulics.com/model/CBCA)
-    cbv_pilot_ratio: 3.0  # alpha, seed Table 2 (Sun CBCA / CWCA: 3:1)
+    cbv_pilot_ratio: 3.0  # alpha, seed Table 2 (Sun CBCA: 3:1)
     cbv_flow_gain: 3.18138e-07  # m^3/s/sqrt(Pa), K_CBV of Eq. 9 at full stroke (the fit: 19 l/min at 10 bar, so the cartridge's rated 15 gpm = 57 l/min passes at 89.2 bar); calibration in [3e-7, 2e-6]
     cbv_opening_exponent: 1.30209  # metering area ~ stroke**n, progressive from cracking; calibration in [1, 3]
     cbv_piston_crack_pa: 1.90329e+07  # Pa, P_cr of Eq. 10, the setting (P1 + 3 P_pilot, gauge, at cracking: Eq. 5); calibration in [70, 280] bar (Sun "H" range, Table 2 P_max 280 bar) and >= 1.3 x the holding pressure (Sun: set at least 1.3 x the maximum load-induced pressure)
