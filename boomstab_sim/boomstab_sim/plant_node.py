@@ -172,8 +172,9 @@ class PlantNode:
         # Real time: deadline misses and command latencies (wall clock, time.monotonic).
         self.deadlines = DeadlineAccount(period_s=self.dt)  # used only when not lockstep
         self._inputs_published_s = 0.0  # wall time step k's pressures were published
-        if not options.lockstep:
-            self._warm_up()  # before any publisher exists: peers start serving after it
+        # Before any publisher exists (peers start serving after it), in lockstep too: loading
+        # the compiled integrator at the first advance would stall the loop inside a step.
+        self._warm_up()
         fluid_pressure = message_type('sensor_msgs/msg/FluidPressure')
         valve_command = message_type('boomstab_msgs/msg/ValveCommand')
         clock = message_type('rosgraph_msgs/msg/Clock')
@@ -519,7 +520,7 @@ class PlantNode:
             emit_event('deadlines', **summary.as_dict())
 
     def _warm_up(self) -> None:
-        """Real time: one step of a throwaway plant before the node creates its publishers.
+        """One step of a throwaway plant before the node creates its publishers.
 
         The first ``advance`` of a process loads the compiled integrator (2.1 s of CPU in the
         profile of a 2 s run, docs/nodes.md); inside period 0 that stalled the loop and made

@@ -44,8 +44,9 @@ def test_a_malformed_scenario_is_a_clear_error(tmp_path: Path,
 def test_a_bad_ranges_file_is_a_clear_error(tmp_path: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
     ranges = tmp_path / 'ranges.yaml'
+    # 1.5 x the 190.3 bar piston-side setting: beyond the cartridge's 280 bar maximum
     ranges.write_text('plant_scales: {cbv: {fields: [cbv_piston_crack_pa], min: 1.0, '
-                      'max: 1.1}}\n', encoding='utf-8')
+                      'max: 1.5}}\n', encoding='utf-8')
     line = _error(capsys, ['sweep', '--scenario', str(SHORT), '--samples', '1',
                            '--ranges', str(ranges), '--out', str(tmp_path / 'out')])
     assert "key 'plant_scales.cbv.max'" in line and '280 bar' in line

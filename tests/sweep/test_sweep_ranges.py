@@ -84,8 +84,8 @@ def test_a_bad_ranges_file_is_a_clear_error(tmp_path: Path, text: str, key: str 
 
 
 @pytest.mark.parametrize(('text', 'key', 'problem'), [
-    # 1.05 x the 270.9 bar piston-side CBV setting exceeds the cartridge's 280 bar maximum
-    ('plant_scales: {cbv: {fields: [cbv_piston_crack_pa], min: 0.9, max: 1.05}}\n',
+    # 1.5 x the 190.3 bar piston-side CBV setting exceeds the cartridge's 280 bar maximum
+    ('plant_scales: {cbv: {fields: [cbv_piston_crack_pa], min: 0.9, max: 1.5}}\n',
      'plant_scales.cbv.max', 'cbv_piston_crack_pa'),
     ('mass_scale: {min: 0.01, max: 1.5}\n', 'mass_scale.min', 'mass_scale'),
     # Coulomb x2 alone passes the breakaway (350 N) -> static >= Coulomb is violated
