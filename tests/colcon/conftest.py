@@ -159,4 +159,13 @@ def installed(workspace_build: WorkspaceBuild) -> Any:
     """in_install_space for the session's workspace build (fails if the build failed)."""
     assert workspace_build.result.returncode == 0, (
         workspace_build.result.stdout[-3000:] + workspace_build.result.stderr[-3000:])
+    # The install space holds its own copy of the sources, so numba's cache beside them starts
+    # empty: compile the kernels there once, as a bringup does before it starts its nodes, so
+    # that a node started by a test does not compile them inside its start-up.
+    warm = subprocess.run(
+        in_install_space(workspace_build.install, [
+            sys.executable, '-c',
+            'from boomstab_bringup.kernels import warm_kernels; warm_kernels()']),
+        capture_output=True, text=True, timeout=900, check=False)
+    assert warm.returncode == 0, warm.stdout[-3000:] + warm.stderr[-3000:]
     return lambda command: in_install_space(workspace_build.install, command)
