@@ -27,7 +27,8 @@ from ros_leaves import build, flatten, jazzy_typestore
 
 from boomstab_middleware import DEFAULT_QOS, message_type, run_node, wait_for_subscribers
 
-TIMEOUT_S = 20.0  # [s] for the match and for all samples: the tests stay under ~30 s
+TIMEOUT_S = 20.0  # [s] for all samples after the match (subscribe)
+START_TIMEOUT_S = 120.0  # [s] for a match: the other side's node may still be starting up
 
 
 def say(line: str) -> None:
@@ -48,7 +49,7 @@ class Publish:
 
     def run(self) -> int:
         """Wait for the match, publish, wait for the subscriber to leave."""
-        if not wait_for_subscribers(self.node, self.publisher, timeout_sec=TIMEOUT_S):
+        if not wait_for_subscribers(self.node, self.publisher, timeout_sec=START_TIMEOUT_S):
             return 3
         with open(self.options.samples, encoding='utf-8') as sample_file:
             rows = json.load(sample_file)
@@ -81,13 +82,17 @@ class Subscribe:
 
     def run(self) -> int:
         """Spin until --count messages arrived and the publisher has gone."""
-        deadline = time.monotonic() + TIMEOUT_S
+        # Until the reader's side of the match, the node under test may still be starting (its
+        # start-up, compiled kernels included, is not what is measured): the samples' deadline
+        # counts from the match.
+        deadline = time.monotonic() + START_TIMEOUT_S
         matched = False
         while self.received < self.options.count and time.monotonic() < deadline:
             if not matched and self.subscription.get_publisher_count() > 0:
                 # the reader's side of the match: from now on nothing the writer sends is
                 # acknowledged unseen as 'before this reader joined' (volatile)
                 matched = True
+                deadline = time.monotonic() + TIMEOUT_S
                 say(f'MATCHED {self.subscription.get_publisher_count()}')
             self.node.spin_once(0.02)
         linger_until = min(deadline, time.monotonic() + 5.0)
